@@ -1,0 +1,8 @@
+find_package(benchmark REQUIRED)
+file(GLOB BENCH_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${BENCH_SRCS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${DEBRIS_WARNINGS})
+  target_link_libraries(${name} PRIVATE debris benchmark::benchmark)
+endforeach()

@@ -1,0 +1,330 @@
+// debris: the command line of the debris simulation service.
+#include <google/protobuf/util/json_util.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdlib>
+#include <iostream>
+#include <thread>
+
+#include "client.hpp"
+#include "debris/core/error.hpp"
+#include "debris/io/result_file.hpp"
+#include "debris/runtime/run_loop.hpp"
+#include "debris/scenario/build.hpp"
+#include "debris/scenario/load.hpp"
+#include "debris/scenario/validate.hpp"
+#include "progress_bar.hpp"
+
+namespace {
+
+using namespace debris;
+
+// Exit codes scripts can rely on (documented in the README).
+enum Exit : int {
+  ok = 0,
+  error = 1,
+  invalid_input = 2,
+  not_found = 3,
+  run_failed = 4,
+  cannot_connect = 5,
+  conflict = 6,
+};
+
+int exit_code(grpc::StatusCode code) {
+  switch (code) {
+    case grpc::StatusCode::INVALID_ARGUMENT:
+      return invalid_input;
+    case grpc::StatusCode::NOT_FOUND:
+      return not_found;
+    case grpc::StatusCode::UNAVAILABLE:
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+      return cannot_connect;
+    case grpc::StatusCode::FAILED_PRECONDITION:
+      return conflict;
+    default:
+      return error;
+  }
+}
+
+std::string json_of(const google::protobuf::Message& message) {
+  std::string json;
+  google::protobuf::util::JsonPrintOptions options;
+  options.preserve_proto_field_names = true;
+  options.always_print_primitive_fields = true;
+  (void)google::protobuf::util::MessageToJsonString(message, &json, options);
+  return json;
+}
+
+std::string state_name(v1::RunState state) { return v1::RunState_Name(state); }
+
+int final_exit(const v1::Run& run) { return run.state() == v1::SUCCEEDED ? ok : run_failed; }
+
+struct Options {
+  std::string server;
+  bool json = false;
+};
+
+bool on_terminal() { return isatty(STDOUT_FILENO) != 0; }
+
+// Follows a run to its end, drawing a progress bar (terminal), plain lines, or JSON lines.
+int watch(client::Client& c, const std::string& id, const Options& o) {
+  const bool terminal = on_terminal() && !o.json;
+  v1::Run last_run;
+  bool bar_drawn = false;
+  auto end_bar = [&] {
+    if (bar_drawn) std::cout << '\n';
+    bar_drawn = false;
+  };
+  long after = 0;
+  // A broken stream (daemon restart) is resumed from the last event seen, a few times.
+  for (int attempt = 0;; ++attempt) {
+    try {
+      after = c.watch(id, after, [&](const v1::RunEvent& e) {
+        if (o.json) {
+          std::cout << json_of(e) << std::endl;
+        } else if (e.has_progress()) {
+          if (terminal) {
+            std::cout << '\r' << client::progress_line(e.progress()) << std::flush;
+            bar_drawn = true;
+          }
+        } else if (e.has_state()) {
+          end_bar();
+          std::cout << id << ": " << state_name(e.state().state())
+                    << (e.state().message().empty() ? "" : " (" + e.state().message() + ")")
+                    << std::endl;
+        } else if (e.has_snapshot() && !terminal) {
+          std::cout << id << ": snapshot " << e.snapshot().index() << " at t = "
+                    << e.snapshot().sim_time() << " s" << std::endl;
+        } else if (e.has_log() && e.log().level() != v1::LogLine::INFO) {
+          end_bar();
+          std::cout << id << ": " << e.log().text() << std::endl;
+        }
+        return true;
+      });
+      break;
+    } catch (const client::ClientError& e) {
+      if (e.code() != grpc::StatusCode::UNAVAILABLE || attempt >= 10) throw;
+      std::this_thread::sleep_for(std::chrono::seconds(1));
+    }
+  }
+  end_bar();
+  last_run = c.get(id);
+  if (!o.json && last_run.state() == v1::SUCCEEDED)
+    std::cout << "results: " << last_run.result_dir() << "/result.h5 (ParaView: "
+              << last_run.result_dir() << "/result.xdmf)" << std::endl;
+  return final_exit(last_run);
+}
+
+void print_run(const v1::Run& run, const Options& o) {
+  if (o.json) {
+    std::cout << json_of(run) << std::endl;
+    return;
+  }
+  std::cout << "id:        " << run.id() << "\nname:      " << run.name()
+            << "\nstate:     " << state_name(run.state());
+  if (!run.message().empty()) std::cout << "\nmessage:   " << run.message();
+  if (run.has_progress())
+    std::cout << "\nprogress:  " << client::progress_line(run.progress(), 20);
+  std::cout << "\nsnapshots: " << run.snapshots() << "\nattempts:  " << run.attempts()
+            << "\nresults:   " << run.result_dir() << std::endl;
+  for (const auto& d : run.progress().diagnostics())
+    std::cout << "  " << d.name() << " = " << d.value() << '\n';
+}
+
+// Local mode: the same engine in this process, progress on the terminal.
+class TerminalObserver : public runtime::RunObserver {
+ public:
+  explicit TerminalObserver(bool json) : json_(json), terminal_(on_terminal()) {}
+  void on_progress(const runtime::ProgressReport& p) override {
+    v1::Progress progress;
+    progress.set_step(p.step);
+    progress.set_sim_time(p.sim_time);
+    progress.set_end_time(p.end_time);
+    progress.set_wall_seconds(p.wall_seconds);
+    progress.set_dt(p.dt);
+    for (const auto& [name, value] : p.diagnostics) {
+      auto* d = progress.add_diagnostics();
+      d->set_name(name);
+      d->set_value(value);
+    }
+    if (json_)
+      std::cout << json_of(progress) << std::endl;
+    else if (terminal_)
+      std::cout << '\r' << client::progress_line(progress) << std::flush;
+  }
+  void on_log(runtime::LogLevel, const std::string& text) override {
+    if (!json_) std::cerr << text << std::endl;
+  }
+
+ private:
+  bool json_;
+  bool terminal_;
+};
+
+int run_local(const std::string& file, const std::string& out_dir, const Options& o) {
+  const auto scenario = scenario::load_scenario_file(file);
+  scenario::require_valid(scenario);
+  TerminalObserver observer(o.json);
+  std::stop_source never;
+  runtime::run_scenario(scenario, out_dir, "local", observer, never.get_token());
+  if (!o.json)
+    std::cout << (on_terminal() ? "\n" : "") << "results: " << out_dir << "/result.h5"
+              << std::endl;
+  return ok;
+}
+
+int validate_local(const std::string& file, const Options& o) {
+  const auto scenario = scenario::load_scenario_file(file);
+  auto errors = scenario::validate_scenario(scenario);
+  if (errors.empty()) {
+    try {
+      (void)scenario::shallow_config(scenario.shallow());
+    } catch (const ScenarioError& e) {
+      errors = e.errors();
+    }
+  }
+  if (o.json) {
+    v1::ValidateScenarioResponse response;
+    response.set_valid(errors.empty());
+    for (const auto& e : errors) {
+      auto* f = response.add_errors();
+      f->set_field(e.field);
+      f->set_reason(e.reason);
+    }
+    if (errors.empty()) response.set_summary(scenario::describe_scenario(scenario));
+    std::cout << json_of(response) << std::endl;
+  } else if (errors.empty()) {
+    std::cout << file << ": valid (" << scenario::describe_scenario(scenario) << ")" << std::endl;
+  } else {
+    for (const auto& e : errors) std::cerr << file << ": " << describe({e}) << std::endl;
+  }
+  return errors.empty() ? ok : invalid_input;
+}
+
+int fetch(client::Client& c, const std::string& id, const std::string& out, int snapshot,
+          const std::vector<std::string>& fields, const Options& o) {
+  if (snapshot < -1) {
+    const long bytes = c.download_result(id, out);
+    if (!o.json) std::cout << out << ": " << bytes << " bytes (result.h5 of " << id << ")\n";
+    return ok;
+  }
+  const auto snap = c.read_snapshot(id, snapshot, fields);
+  io::write_snapshot_file(out, snap.index, snap.sim_time, snap.fields, snap.shape);
+  if (!o.json)
+    std::cout << out << ": snapshot " << snap.index << " at t = " << snap.sim_time << " s, "
+              << snap.fields.size() << " fields\n";
+  return ok;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"debris: submit, watch and fetch debris-flow simulations"};
+  app.set_version_flag("--version", std::string("debris ") + DEBRIS_VERSION);
+  app.require_subcommand(1);
+  Options o;
+  const char* env = std::getenv("DEBRIS_SERVER");
+  o.server = env && *env ? env : "127.0.0.1:50051";
+  app.add_option("--server", o.server, "Daemon address (or the environment variable DEBRIS_SERVER)")
+      ->capture_default_str();
+  app.add_flag("--json", o.json, "Machine-readable output: one JSON object per line");
+
+  std::string file, id, out, state;
+  bool follow = false;
+  int snapshot = -2;
+  std::vector<std::string> fields;
+
+  auto* submit = app.add_subcommand("submit", "Validate and queue a scenario file");
+  submit->add_option("FILE", file, "Scenario (.json or text format)")->required();
+  submit->add_flag("--watch", follow, "Follow the run to its end");
+  auto* validate = app.add_subcommand("validate", "Check a scenario file without running it");
+  validate->add_option("FILE", file)->required();
+  auto* list = app.add_subcommand("list", "List runs in submission order");
+  list->add_option("--state", state, "QUEUED, RUNNING, SUCCEEDED, FAILED or CANCELLED");
+  auto* get = app.add_subcommand("get", "Show one run");
+  get->add_option("ID", id)->required();
+  auto* watch_cmd = app.add_subcommand("watch", "Follow a run: progress bar, or JSON lines");
+  watch_cmd->add_option("ID", id)->required();
+  auto* cancel = app.add_subcommand("cancel", "Cancel a queued or running run");
+  cancel->add_option("ID", id)->required();
+  auto* remove = app.add_subcommand("delete", "Delete a finished run and its results");
+  remove->add_option("ID", id)->required();
+  auto* fetch_cmd = app.add_subcommand("fetch", "Download result.h5, or one snapshot");
+  fetch_cmd->add_option("ID", id)->required();
+  fetch_cmd->add_option("-o,--output", out, "Output file")->required();
+  fetch_cmd->add_option("--snapshot", snapshot, "Snapshot index (-1: latest) instead of the file");
+  fetch_cmd->add_option("--fields", fields, "Fields of the snapshot (default all)")->delimiter(',');
+  auto* run = app.add_subcommand("run", "Run a scenario in this process (no daemon)");
+  run->add_option("FILE", file)->required();
+  run->add_option("-o,--output", out, "Output directory")->required();
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*validate) return validate_local(file, o);
+    if (*run) return run_local(file, out, o);
+    client::Client c(o.server);
+    if (*submit) {
+      const auto scenario = scenario::load_scenario_file(file);
+      const auto submitted = c.submit(scenario);
+      if (o.json)
+        std::cout << json_of(submitted) << std::endl;
+      else
+        std::cout << submitted.id() << std::endl;
+      return follow ? watch(c, submitted.id(), o) : ok;
+    }
+    if (*list) {
+      v1::RunState filter = v1::RUN_STATE_UNSPECIFIED;
+      if (!state.empty() && !v1::RunState_Parse(state, &filter)) {
+        std::cerr << "--state: unknown state '" << state << "'" << std::endl;
+        return invalid_input;
+      }
+      for (const auto& r : c.list(filter)) {
+        if (o.json)
+          std::cout << json_of(r) << std::endl;
+        else
+          std::cout << r.id() << "  " << state_name(r.state()) << "  " << r.name() << "  "
+                    << (r.has_progress() ? client::progress_line(r.progress(), 10) : "")
+                    << std::endl;
+      }
+      return ok;
+    }
+    if (*get) {
+      print_run(c.get(id), o);
+      return ok;
+    }
+    if (*watch_cmd) return watch(c, id, o);
+    if (*cancel) {
+      c.cancel(id);
+      // Wait for the run to stop (it does so at its next step).
+      auto r = c.get(id);
+      for (int i = 0; i < 300 && !(r.state() == v1::CANCELLED || r.state() == v1::FAILED ||
+                                   r.state() == v1::SUCCEEDED);
+           ++i) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        r = c.get(id);
+      }
+      print_run(r, o);
+      return ok;
+    }
+    if (*remove) {
+      c.remove(id);
+      if (!o.json) std::cout << id << ": deleted" << std::endl;
+      return ok;
+    }
+    if (*fetch_cmd) return fetch(c, id, out, snapshot, fields, o);
+  } catch (const ScenarioError& e) {
+    for (const auto& fe : e.errors())
+      std::cerr << (file.empty() ? "" : file + ": ") << describe({fe}) << std::endl;
+    return invalid_input;
+  } catch (const client::ClientError& e) {
+    const int code = exit_code(e.code());
+    std::cerr << "debris: " << (code == cannot_connect ? "cannot reach " + o.server + ": " : "")
+              << e.what() << std::endl;
+    return code;
+  } catch (const std::exception& e) {
+    std::cerr << "debris: " << e.what() << std::endl;
+    return error;
+  }
+  return error;
+}

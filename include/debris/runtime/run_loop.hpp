@@ -1,0 +1,60 @@
+#pragma once
+// The run loop: steps a Simulation to its end time, writes snapshots at the output cadence,
+// reports progress, and stops promptly when asked.
+#include <filesystem>
+#include <stop_token>
+#include <string>
+#include <vector>
+
+#include "debris/io/result_file.hpp"
+#include "debris/runtime/simulation.hpp"
+
+namespace debris::v1 {
+class Scenario;
+}
+
+namespace debris::runtime {
+
+struct ProgressReport {
+  long step = 0;
+  double sim_time = 0.0;
+  double end_time = 0.0;
+  double wall_seconds = 0.0;
+  double dt = 0.0;
+  Diagnostics diagnostics;
+};
+
+struct SnapshotReport {
+  int index = 0;
+  double sim_time = 0.0;
+  std::vector<std::string> fields;
+};
+
+enum class LogLevel { info, warning, error };
+
+// Receives what a run reports: the daemon's store and watchers, or the terminal.
+class RunObserver {
+ public:
+  virtual ~RunObserver() = default;
+  virtual void on_progress(const ProgressReport&) {}
+  virtual void on_snapshot(const SnapshotReport&) {}
+  virtual void on_log(LogLevel, const std::string&) {}
+};
+
+enum class RunOutcome { completed, cancelled };
+
+struct RunLoopOptions {
+  double end_time = 0.0;
+  double output_interval = 0.0;
+  double progress_interval_s = 0.25;  // wall seconds between progress reports
+};
+
+// Throws std::runtime_error when the state stops being finite.
+RunOutcome run_loop(Simulation& simulation, io::ResultFile& result, const RunLoopOptions& options,
+                    RunObserver& observer, std::stop_token stop);
+
+// The whole run in `directory`: scenario.json, result.h5 and result.xdmf.
+RunOutcome run_scenario(const v1::Scenario& scenario, const std::filesystem::path& directory,
+                        const std::string& run_id, RunObserver& observer, std::stop_token stop);
+
+}  // namespace debris::runtime

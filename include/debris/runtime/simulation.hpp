@@ -1,0 +1,35 @@
+#pragma once
+// The Simulation interface: what the run loop needs of a solver. Solvers own physics only;
+// the run loop owns time, output cadence and cancellation.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "debris/io/mesh.hpp"
+
+namespace debris::runtime {
+
+// Named scalar diagnostics, in a fixed order (mass first).
+using Diagnostics = std::vector<std::pair<std::string, double>>;
+
+using Field = io::Field;
+
+class Simulation {
+ public:
+  virtual ~Simulation() = default;
+  // Model, solver and resolution in words, e.g. "shallow/finite_volume 432 x 72 cells".
+  virtual std::string summary() const = 0;
+  virtual double time() const = 0;
+  virtual long step_count() const = 0;
+  // The largest stable step from the current state (CFL and friends).
+  virtual double stable_time_step() const = 0;
+  // Advance the state by dt (dt <= stable_time_step()).
+  virtual void advance(double dt) = 0;
+  virtual Diagnostics diagnostics() const = 0;
+  virtual io::StructuredMesh mesh() const = 0;
+  virtual std::vector<Field> fields() const = 0;
+  // False once any state value is NaN or infinite.
+  virtual bool state_is_finite() const = 0;
+};
+
+}  // namespace debris::runtime

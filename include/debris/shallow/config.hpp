@@ -1,0 +1,52 @@
+#pragma once
+// Plain description of a depth-integrated run, built from the scenario by scenario/build.
+#include <memory>
+#include <vector>
+
+#include "debris/terrain/surface.hpp"
+
+namespace debris::shallow {
+
+enum class EarthPressureMode { constant, active_passive, regularised };
+enum class BoundaryType { slip_wall, no_slip_wall, outflow };
+enum class Limiter { minmod, mc };
+
+struct EarthPressureConfig {
+  EarthPressureMode mode = EarthPressureMode::constant;
+  double constant_value = 1.0;      // k for the constant mode
+  double divergence_scale = 0.0;    // eps_div (1/s); > 0
+  bool hydrostatic_at_rest = false; // k = 1 where |u| < speed_at_rest
+  double speed_at_rest = 0.0;       // u_eps (m/s)
+};
+
+struct Boundaries {
+  BoundaryType x_min = BoundaryType::slip_wall;
+  BoundaryType x_max = BoundaryType::slip_wall;
+  BoundaryType y_min = BoundaryType::slip_wall;
+  BoundaryType y_max = BoundaryType::slip_wall;
+};
+
+struct GridConfig {
+  double x_min = 0, x_max = 1, y_min = 0, y_max = 1;
+  int cells_x = 1, cells_y = 1;
+};
+
+struct Config {
+  std::shared_ptr<const terrain::Surface> surface;
+  GridConfig grid;
+  double internal_friction = 0.0;  // phi_int (rad)
+  double bed_friction = 0.0;       // delta (rad)
+  double density = 1550.0;         // kg/m^3, reporting only
+  EarthPressureConfig earth_pressure;
+  double beta = 1.0;               // momentum correction factor
+  Boundaries boundaries;
+  double cfl = 0.45;
+  double dry_depth = 0.0;          // h_dry (m); > 0
+  Limiter limiter = Limiter::minmod;
+  bool curvature = true;           // kappa u^2 in the basal normal stress
+  double gravity = 9.81;
+  // Initial bed-normal depth at the cell centres, row-major, x fastest (cells_y * cells_x).
+  std::vector<double> initial_depth;
+};
+
+}  // namespace debris::shallow

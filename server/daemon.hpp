@@ -1,0 +1,43 @@
+#pragma once
+// debrisd assembled: store, run manager and gRPC server with health and reflection.
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <grpcpp/grpcpp.h>
+
+#include "run_manager.hpp"
+#include "service.hpp"
+#include "store.hpp"
+
+namespace debris::server {
+
+struct DaemonConfig {
+  std::filesystem::path data_dir = "debris-data";
+  std::string listen = "127.0.0.1:50051";
+  int workers = 1;
+  int threads_per_run = 0;  // 0: the machine's cores divided among the workers
+  int max_attempts = 3;     // starts of one run before a crash marks it FAILED
+};
+
+class Daemon {
+ public:
+  explicit Daemon(DaemonConfig config);
+  ~Daemon();
+  // Recovers interrupted runs, starts the workers and the server; returns the bound address.
+  std::string start();
+  // Blocks until shutdown() is called from another thread.
+  void wait();
+  void shutdown();
+
+ private:
+  DaemonConfig config_;
+  std::unique_ptr<Store> store_;
+  std::unique_ptr<RunManager> manager_;
+  std::unique_ptr<SimulationServiceImpl> service_;
+  std::unique_ptr<grpc::Server> server_;
+  std::atomic<bool> stopped_{false};
+};
+
+}  // namespace debris::server

@@ -1,0 +1,67 @@
+// debrisd: the debris simulation daemon.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "daemon.hpp"
+
+int main(int argc, char** argv) {
+  debris::server::DaemonConfig config;
+  CLI::App app{"debrisd: runs debris-flow simulations queued over gRPC"};
+  app.set_version_flag("--version", std::string("debrisd ") + DEBRIS_VERSION);
+  app.set_config("--config", "", "TOML or INI file with any of the options below");
+  app.add_option("--data", config.data_dir, "Data directory (store and run folders)")
+      ->capture_default_str();
+  app.add_option("--listen", config.listen, "Address to listen on (port 0: any free port)")
+      ->capture_default_str();
+  app.add_option("--workers", config.workers, "Runs executed at once")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--threads-per-run", config.threads_per_run,
+                 "OpenMP threads of each run (0: cores / workers)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  std::string address_file;
+  app.add_option("--address-file", address_file,
+                 "Write the bound address here once listening (default DATA/debrisd.address)");
+  CLI11_PARSE(app, argc, argv);
+
+  // SIGTERM and SIGINT are taken by a thread of their own, which stops the daemon cleanly.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+
+  try {
+    debris::server::Daemon daemon(config);
+    const auto address = daemon.start();
+    if (address_file.empty()) address_file = (config.data_dir / "debrisd.address").string();
+    {
+      std::ofstream out(address_file + ".tmp");
+      out << address << '\n';
+    }
+    std::filesystem::rename(address_file + ".tmp", address_file);
+    spdlog::info("debrisd {} listening on {} (data {}, {} workers x {} threads)", DEBRIS_VERSION,
+                 address, config.data_dir.string(), config.workers,
+                 config.threads_per_run == 0 ? std::string("auto")
+                                             : std::to_string(config.threads_per_run));
+    std::thread waiter([&] {
+      int signal = 0;
+      sigwait(&signals, &signal);
+      spdlog::info("signal {} received", signal);
+      daemon.shutdown();
+    });
+    daemon.wait();
+    waiter.join();
+  } catch (const std::exception& e) {
+    spdlog::error("debrisd: {}", e.what());
+    return 1;
+  }
+  return 0;
+}

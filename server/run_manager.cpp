@@ -1,0 +1,242 @@
+#include "run_manager.hpp"
+
+#include <omp.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <fstream>
+#include <random>
+
+#include "debris/core/error.hpp"
+#include "debris/runtime/run_loop.hpp"
+
+namespace debris::server {
+
+namespace {
+
+std::string new_run_id() {
+  static std::mutex m;
+  static std::mt19937_64 rng{std::random_device{}()};
+  std::lock_guard lock(m);
+  static const char* hex = "0123456789abcdef";
+  std::string id = "r";
+  auto bits = rng();
+  for (int i = 0; i < 12; ++i, bits >>= 4) id += hex[bits & 15];
+  return id;
+}
+
+v1::Progress to_proto(const runtime::ProgressReport& p) {
+  v1::Progress out;
+  out.set_step(p.step);
+  out.set_sim_time(p.sim_time);
+  out.set_end_time(p.end_time);
+  out.set_wall_seconds(p.wall_seconds);
+  out.set_dt(p.dt);
+  for (const auto& [name, value] : p.diagnostics) {
+    auto* d = out.add_diagnostics();
+    d->set_name(name);
+    d->set_value(value);
+  }
+  return out;
+}
+
+// What a running run reports: the store first, then the watchers, and the run's log file.
+class StoreObserver : public runtime::RunObserver {
+ public:
+  StoreObserver(RunManager& manager, std::string id, const std::filesystem::path& log)
+      : manager_(manager), id_(std::move(id)), log_(log, std::ios::app) {}
+
+  void on_progress(const runtime::ProgressReport& p) override {
+    v1::RunEvent event;
+    *event.mutable_progress() = to_proto(p);
+    publish(std::move(event));
+  }
+  void on_snapshot(const runtime::SnapshotReport& s) override {
+    v1::RunEvent event;
+    auto* snap = event.mutable_snapshot();
+    snap->set_index(s.index);
+    snap->set_sim_time(s.sim_time);
+    for (const auto& f : s.fields) snap->add_fields(f);
+    publish(std::move(event));
+  }
+  void on_log(runtime::LogLevel level, const std::string& text) override {
+    v1::RunEvent event;
+    event.mutable_log()->set_level(level == runtime::LogLevel::error     ? v1::LogLine::ERROR
+                                   : level == runtime::LogLevel::warning ? v1::LogLine::WARNING
+                                                                         : v1::LogLine::INFO);
+    event.mutable_log()->set_text(text);
+    log_ << text << std::endl;
+    spdlog::info("run {}: {}", id_, text);
+    publish(std::move(event));
+  }
+
+ private:
+  void publish(v1::RunEvent event) {
+    manager_.store().append_event(id_, std::move(event));
+    manager_.notify_change();
+  }
+  RunManager& manager_;
+  std::string id_;
+  std::ofstream log_;
+};
+
+}  // namespace
+
+RunManager::RunManager(Store& store, std::filesystem::path runs_dir, int workers,
+                       int threads_per_run)
+    : store_(store),
+      runs_dir_(std::move(runs_dir)),
+      worker_count_(workers),
+      threads_per_run_(threads_per_run) {}
+
+RunManager::~RunManager() { stop(); }
+
+void RunManager::start() {
+  for (int i = 0; i < worker_count_; ++i)
+    workers_.emplace_back([this](std::stop_token stop) { worker_loop(stop); });
+}
+
+void RunManager::stop() {
+  {
+    std::lock_guard lock(mutex_);
+    for (auto& w : workers_) w.request_stop();
+    for (auto& [id, source] : running_) source.request_stop();
+  }
+  work_.notify_all();
+  workers_.clear();  // joins
+}
+
+v1::Run RunManager::submit(const v1::Scenario& scenario) {
+  v1::Run run;
+  run.set_id(new_run_id());
+  run.set_name(scenario.name());
+  run.set_created_unix_ms(now_unix_ms());
+  run.set_result_dir(run_dir(run.id()).string());
+  *run.mutable_scenario() = scenario;
+  auto stored = store_.insert_run(run);
+  spdlog::info("run {} queued ({})", stored.id(), scenario.name());
+  {
+    std::lock_guard lock(mutex_);
+    ++submissions_;
+    ++version_;
+  }
+  change_.notify_all();
+  work_.notify_one();
+  return stored;
+}
+
+v1::Run RunManager::cancel(const std::string& id) {
+  std::lock_guard lock(mutex_);
+  auto run = store_.get_run(id);
+  if (!run) throw std::out_of_range("no run " + id);
+  if (is_final(run->state()))
+    throw std::logic_error("run " + id + " has already finished (" +
+                           v1::RunState_Name(run->state()) + ")");
+  if (run->state() == v1::QUEUED) {
+    auto cancelled = store_.set_state(id, v1::CANCELLED, "cancelled before it started");
+    change_.notify_all();
+    ++version_;
+    return cancelled;
+  }
+  cancel_requested_.insert(id);
+  if (auto it = running_.find(id); it != running_.end()) it->second.request_stop();
+  return *run;
+}
+
+void RunManager::remove(const std::string& id) {
+  std::lock_guard lock(mutex_);
+  auto run = store_.get_run(id);
+  if (!run) throw std::out_of_range("no run " + id);
+  if (!is_final(run->state()))
+    throw std::logic_error("run " + id + " is " + v1::RunState_Name(run->state()) +
+                           "; cancel it first");
+  store_.delete_run(id);
+  std::error_code ec;
+  std::filesystem::remove_all(run_dir(id), ec);
+  ++version_;
+  change_.notify_all();
+}
+
+unsigned long RunManager::version() {
+  std::lock_guard lock(mutex_);
+  return version_;
+}
+
+void RunManager::notify_change() {
+  {
+    std::lock_guard lock(mutex_);
+    ++version_;
+  }
+  change_.notify_all();
+}
+
+void RunManager::wait_for_change(unsigned long seen, std::chrono::milliseconds timeout) {
+  std::unique_lock lock(mutex_);
+  change_.wait_for(lock, timeout, [&] { return version_ != seen; });
+}
+
+void RunManager::worker_loop(std::stop_token stop) {
+  if (threads_per_run_ > 0) omp_set_num_threads(threads_per_run_);
+  while (!stop.stop_requested()) {
+    std::optional<v1::Run> run;
+    std::stop_source run_stop;
+    {
+      std::unique_lock lock(mutex_);
+      run = store_.claim_next_queued();
+      if (!run) {
+        const auto seen = submissions_;
+        work_.wait_for(lock, stop, std::chrono::seconds(1), [&] { return submissions_ != seen; });
+        continue;
+      }
+      running_.emplace(run->id(), run_stop);
+      ++version_;
+    }
+    change_.notify_all();
+    execute(*run, run_stop.get_token());
+    {
+      std::lock_guard lock(mutex_);
+      running_.erase(run->id());
+      cancel_requested_.erase(run->id());
+    }
+  }
+}
+
+void RunManager::execute(const v1::Run& run, std::stop_token stop) {
+  const auto dir = run_dir(run.id());
+  std::error_code ec;
+  std::filesystem::remove(dir / "result.h5", ec);
+  std::filesystem::remove(dir / "result.xdmf", ec);
+  std::filesystem::create_directories(dir, ec);
+  StoreObserver observer(*this, run.id(), dir / "run.log");
+  const auto start = std::chrono::steady_clock::now();
+  v1::RunState state = v1::FAILED;
+  std::string message;
+  try {
+    observer.on_log(runtime::LogLevel::info,
+                    "attempt " + std::to_string(run.attempts()) + " started with " +
+                        std::to_string(omp_get_max_threads()) + " threads");
+    const auto outcome = runtime::run_scenario(run.scenario(), dir, run.id(), observer, stop);
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (outcome == runtime::RunOutcome::completed) {
+      state = v1::SUCCEEDED;
+      message = "finished in " + std::to_string(wall) + " s";
+    } else {
+      std::lock_guard lock(mutex_);
+      const bool by_request = cancel_requested_.count(run.id()) > 0;
+      state = by_request ? v1::CANCELLED : v1::QUEUED;
+      message = by_request ? "cancelled by request; partial results kept"
+                           : "the daemon stopped during the run; queued again";
+    }
+  } catch (const ScenarioError& e) {
+    message = std::string("invalid scenario: ") + e.what();
+  } catch (const std::exception& e) {
+    message = e.what();
+  }
+  if (state == v1::FAILED) observer.on_log(runtime::LogLevel::error, message);
+  store_.set_state(run.id(), state, message);
+  spdlog::info("run {} {}: {}", run.id(), v1::RunState_Name(state), message);
+  notify_change();
+}
+
+}  // namespace debris::server

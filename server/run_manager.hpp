@@ -1,0 +1,61 @@
+#pragma once
+// The queue and the workers: N runs at once, the rest in submission order; each run's
+// progress goes to the store (committed first) and then wakes every watcher.
+#include <condition_variable>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <set>
+#include <stop_token>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "store.hpp"
+
+namespace debris::server {
+
+class RunManager {
+ public:
+  RunManager(Store& store, std::filesystem::path runs_dir, int workers, int threads_per_run);
+  ~RunManager();
+  void start();
+  // Stops the workers; runs in progress are queued again for the next start.
+  void stop();
+
+  // Queues a validated scenario.
+  v1::Run submit(const v1::Scenario& scenario);
+  // Cancels a queued run at once, a running one at its next step. Throws std::out_of_range
+  // (no such run) or std::logic_error (already finished).
+  v1::Run cancel(const std::string& id);
+  // Removes a finished run and its folder; same exceptions as cancel.
+  void remove(const std::string& id);
+
+  // A counter that grows with every event; wait_for_change returns once it passes `seen`.
+  unsigned long version();
+  void wait_for_change(unsigned long seen, std::chrono::milliseconds timeout);
+  void notify_change();
+
+  std::filesystem::path run_dir(const std::string& id) const { return runs_dir_ / id; }
+  Store& store() { return store_; }
+
+ private:
+  void worker_loop(std::stop_token stop);
+  void execute(const v1::Run& run, std::stop_token stop);
+
+  Store& store_;
+  std::filesystem::path runs_dir_;
+  int worker_count_;
+  int threads_per_run_;
+
+  std::mutex mutex_;
+  std::condition_variable_any work_;
+  std::condition_variable change_;
+  unsigned long version_ = 0;
+  unsigned long submissions_ = 0;
+  std::map<std::string, std::stop_source> running_;
+  std::set<std::string> cancel_requested_;
+  std::vector<std::jthread> workers_;
+};
+
+}  // namespace debris::server

@@ -1,0 +1,223 @@
+#include "service.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+
+#include "debris/core/error.hpp"
+#include "debris/io/result_file.hpp"
+#include "debris/scenario/build.hpp"
+#include "debris/scenario/validate.hpp"
+
+namespace debris::server {
+
+namespace {
+
+using grpc::Status;
+using grpc::StatusCode;
+
+constexpr int default_page = 100;
+constexpr int max_page = 1000;
+constexpr int default_chunk_values = 65536;
+constexpr size_t file_chunk_bytes = 1 << 20;
+
+// Every problem with the scenario, from validation and from building its initial state.
+std::vector<FieldError> scenario_errors(const v1::Scenario& scenario) {
+  auto errors = scenario::validate_scenario(scenario);
+  if (!errors.empty()) return errors;
+  try {
+    (void)scenario::shallow_config(scenario.shallow());
+  } catch (const ScenarioError& e) {
+    return e.errors();
+  }
+  return {};
+}
+
+// Runs every RPC body with the same translation of exceptions into status codes.
+template <typename Body>
+Status guarded(const char* rpc, Body&& body) {
+  try {
+    return body();
+  } catch (const std::out_of_range& e) {
+    return {StatusCode::NOT_FOUND, e.what()};
+  } catch (const std::logic_error& e) {
+    return {StatusCode::FAILED_PRECONDITION, e.what()};
+  } catch (const std::exception& e) {
+    spdlog::error("{}: {}", rpc, e.what());
+    return {StatusCode::INTERNAL, std::string(rpc) + ": " + e.what()};
+  }
+}
+
+v1::Run require_run(Store& store, const std::string& id) {
+  auto run = store.get_run(id);
+  if (!run) throw std::out_of_range("no run '" + id + "'");
+  return *run;
+}
+
+}  // namespace
+
+Status SimulationServiceImpl::SubmitRun(grpc::ServerContext*, const v1::SubmitRunRequest* request,
+                                        v1::Run* response) {
+  return guarded("SubmitRun", [&] {
+    const auto errors = scenario_errors(request->scenario());
+    if (!errors.empty()) return Status(StatusCode::INVALID_ARGUMENT, describe(errors));
+    *response = manager_.submit(request->scenario());
+    return Status::OK;
+  });
+}
+
+Status SimulationServiceImpl::ValidateScenario(grpc::ServerContext*,
+                                               const v1::ValidateScenarioRequest* request,
+                                               v1::ValidateScenarioResponse* response) {
+  return guarded("ValidateScenario", [&] {
+    for (const auto& e : scenario_errors(request->scenario())) {
+      auto* error = response->add_errors();
+      error->set_field(e.field);
+      error->set_reason(e.reason);
+    }
+    response->set_valid(response->errors_size() == 0);
+    if (response->valid()) response->set_summary(scenario::describe_scenario(request->scenario()));
+    return Status::OK;
+  });
+}
+
+Status SimulationServiceImpl::GetRun(grpc::ServerContext*, const v1::GetRunRequest* request,
+                                     v1::Run* response) {
+  return guarded("GetRun", [&] {
+    *response = require_run(manager_.store(), request->id());
+    return Status::OK;
+  });
+}
+
+Status SimulationServiceImpl::ListRuns(grpc::ServerContext*, const v1::ListRunsRequest* request,
+                                       v1::ListRunsResponse* response) {
+  return guarded("ListRuns", [&] {
+    if (request->page_size() < 0 || request->page_size() > max_page)
+      return Status(StatusCode::INVALID_ARGUMENT,
+                    "page_size: must be in [0, " + std::to_string(max_page) + "]");
+    long after = 0;
+    if (!request->page_token().empty()) {
+      try {
+        after = std::stol(request->page_token());
+      } catch (const std::exception&) {
+        return Status(StatusCode::INVALID_ARGUMENT, "page_token: not a token from ListRuns");
+      }
+    }
+    const int limit = request->page_size() == 0 ? default_page : request->page_size();
+    long cursor = 0;
+    auto runs = manager_.store().list_runs(request->state(), after, limit, &cursor);
+    for (auto& run : runs) {
+      run.clear_scenario();
+      *response->add_runs() = std::move(run);
+    }
+    if (static_cast<int>(runs.size()) == limit) response->set_next_page_token(std::to_string(cursor));
+    return Status::OK;
+  });
+}
+
+Status SimulationServiceImpl::CancelRun(grpc::ServerContext*, const v1::CancelRunRequest* request,
+                                        v1::Run* response) {
+  return guarded("CancelRun", [&] {
+    *response = manager_.cancel(request->id());
+    return Status::OK;
+  });
+}
+
+Status SimulationServiceImpl::DeleteRun(grpc::ServerContext*, const v1::DeleteRunRequest* request,
+                                        v1::DeleteRunResponse*) {
+  return guarded("DeleteRun", [&] {
+    manager_.remove(request->id());
+    return Status::OK;
+  });
+}
+
+Status SimulationServiceImpl::WatchRun(grpc::ServerContext* context,
+                                       const v1::WatchRunRequest* request,
+                                       grpc::ServerWriter<v1::RunEvent>* writer) {
+  return guarded("WatchRun", [&] {
+    auto& store = manager_.store();
+    auto current = require_run(store, request->id());
+    v1::RunEvent opening;
+    opening.set_seq(0);
+    opening.set_time_unix_ms(now_unix_ms());
+    *opening.mutable_current() = current;
+    if (!writer->Write(opening)) return Status(StatusCode::CANCELLED, "client went away");
+    long last = std::max<long>(0, request->after_seq());
+    while (!context->IsCancelled()) {
+      const auto seen = manager_.version();
+      const auto events = store.events_after(request->id(), last, 256);
+      for (const auto& event : events) {
+        if (!writer->Write(event)) return Status(StatusCode::CANCELLED, "client went away");
+        last = event.seq();
+      }
+      if (!events.empty()) continue;
+      const auto run = store.get_run(request->id());
+      if (!run) return Status(StatusCode::NOT_FOUND, "run '" + request->id() + "' was deleted");
+      if (is_final(run->state()) && run->last_event_seq() <= last) return Status::OK;
+      manager_.wait_for_change(seen, std::chrono::milliseconds(500));
+    }
+    return Status(StatusCode::CANCELLED, "client went away");
+  });
+}
+
+Status SimulationServiceImpl::ReadSnapshot(grpc::ServerContext* context,
+                                           const v1::ReadSnapshotRequest* request,
+                                           grpc::ServerWriter<v1::FieldChunk>* writer) {
+  return guarded("ReadSnapshot", [&] {
+    require_run(manager_.store(), request->id());
+    const auto path = manager_.run_dir(request->id()) / "result.h5";
+    if (!std::filesystem::exists(path))
+      throw std::out_of_range("run '" + request->id() + "' has no results yet");
+    const auto snapshots = io::list_snapshots(path);
+    if (snapshots.empty()) throw std::out_of_range("run '" + request->id() + "' has no snapshot yet");
+    const int index = request->index() < 0 ? snapshots.back().index : request->index();
+    if (index >= static_cast<int>(snapshots.size()))
+      throw std::out_of_range("run '" + request->id() + "' has no snapshot " +
+                              std::to_string(index) + " (it has " +
+                              std::to_string(snapshots.size()) + ")");
+    const auto& info = snapshots[index];
+    std::vector<std::string> names(request->fields().begin(), request->fields().end());
+    if (names.empty()) names = info.fields;
+    const long chunk = request->chunk_values() > 0 ? request->chunk_values() : default_chunk_values;
+    for (const auto& name : names) {
+      std::vector<long> shape;
+      const auto field = io::read_field(path, index, name, shape);
+      const long total = static_cast<long>(field.values.size());
+      for (long offset = 0; offset == 0 || offset < total; offset += chunk) {
+        if (context->IsCancelled()) return Status(StatusCode::CANCELLED, "client went away");
+        v1::FieldChunk out;
+        out.set_field(name);
+        for (long s : shape) out.add_shape(s);
+        out.set_offset(offset);
+        out.set_index(index);
+        out.set_sim_time(info.time);
+        const long end = std::min(total, offset + chunk);
+        out.mutable_values()->Add(field.values.begin() + offset, field.values.begin() + end);
+        if (!writer->Write(out)) return Status(StatusCode::CANCELLED, "client went away");
+        if (total == 0) break;
+      }
+    }
+    return Status::OK;
+  });
+}
+
+Status SimulationServiceImpl::ReadResultFile(grpc::ServerContext* context,
+                                             const v1::ReadResultFileRequest* request,
+                                             grpc::ServerWriter<v1::FileChunk>* writer) {
+  return guarded("ReadResultFile", [&] {
+    require_run(manager_.store(), request->id());
+    const auto bytes = io::read_file_bytes(manager_.run_dir(request->id()) / "result.h5");
+    for (size_t offset = 0; offset == 0 || offset < bytes.size(); offset += file_chunk_bytes) {
+      if (context->IsCancelled()) return Status(StatusCode::CANCELLED, "client went away");
+      v1::FileChunk chunk;
+      chunk.set_offset(static_cast<long>(offset));
+      chunk.set_total_size(static_cast<long>(bytes.size()));
+      chunk.set_data(bytes.substr(offset, file_chunk_bytes));
+      if (!writer->Write(chunk)) return Status(StatusCode::CANCELLED, "client went away");
+      if (bytes.empty()) break;
+    }
+    return Status::OK;
+  });
+}
+
+}  // namespace debris::server

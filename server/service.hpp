@@ -1,0 +1,32 @@
+#pragma once
+// SimulationService: the v1 gRPC API over the store and the run manager.
+#include "debris/v1/service.grpc.pb.h"
+#include "run_manager.hpp"
+
+namespace debris::server {
+
+class SimulationServiceImpl final : public v1::SimulationService::Service {
+ public:
+  explicit SimulationServiceImpl(RunManager& manager) : manager_(manager) {}
+
+  grpc::Status SubmitRun(grpc::ServerContext*, const v1::SubmitRunRequest*, v1::Run*) override;
+  grpc::Status ValidateScenario(grpc::ServerContext*, const v1::ValidateScenarioRequest*,
+                                v1::ValidateScenarioResponse*) override;
+  grpc::Status GetRun(grpc::ServerContext*, const v1::GetRunRequest*, v1::Run*) override;
+  grpc::Status ListRuns(grpc::ServerContext*, const v1::ListRunsRequest*,
+                        v1::ListRunsResponse*) override;
+  grpc::Status CancelRun(grpc::ServerContext*, const v1::CancelRunRequest*, v1::Run*) override;
+  grpc::Status DeleteRun(grpc::ServerContext*, const v1::DeleteRunRequest*,
+                         v1::DeleteRunResponse*) override;
+  grpc::Status WatchRun(grpc::ServerContext*, const v1::WatchRunRequest*,
+                        grpc::ServerWriter<v1::RunEvent>*) override;
+  grpc::Status ReadSnapshot(grpc::ServerContext*, const v1::ReadSnapshotRequest*,
+                            grpc::ServerWriter<v1::FieldChunk>*) override;
+  grpc::Status ReadResultFile(grpc::ServerContext*, const v1::ReadResultFileRequest*,
+                              grpc::ServerWriter<v1::FileChunk>*) override;
+
+ private:
+  RunManager& manager_;
+};
+
+}  // namespace debris::server

@@ -1,0 +1,284 @@
+#include "debris/io/result_file.hpp"
+
+#include <hdf5.h>
+
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace debris::io {
+
+std::mutex& hdf5_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+namespace {
+
+void check(herr_t status, const char* what) {
+  if (status < 0) throw std::runtime_error(std::string("HDF5: ") + what + " failed");
+}
+
+hid_t check_id(hid_t id, const std::string& what) {
+  if (id < 0) throw std::runtime_error("HDF5: " + what + " failed");
+  return id;
+}
+
+// Closes an HDF5 handle at scope exit.
+struct Handle {
+  hid_t id;
+  herr_t (*close)(hid_t);
+  Handle(hid_t i, herr_t (*c)(hid_t), const std::string& what) : id(check_id(i, what)), close(c) {}
+  ~Handle() { close(id); }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  operator hid_t() const { return id; }
+};
+
+void write_string_attribute(hid_t object, const char* name, const std::string& value) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose, "string type");
+  check(H5Tset_size(type, std::max<size_t>(value.size(), 1)), "set string size");
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose, "scalar space");
+  Handle attr(H5Acreate2(object, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, name);
+  check(H5Awrite(attr, type, value.empty() ? "" : value.data()), name);
+}
+
+std::string read_string_attribute(hid_t object, const char* name) {
+  Handle attr(H5Aopen(object, name, H5P_DEFAULT), H5Aclose, name);
+  Handle type(H5Aget_type(attr), H5Tclose, "attribute type");
+  std::string value(H5Tget_size(type), '\0');
+  check(H5Aread(attr, type, value.data()), name);
+  return value.substr(0, value.find('\0'));
+}
+
+template <typename T>
+void write_scalar_attribute(hid_t object, const char* name, hid_t type, T value) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose, "scalar space");
+  Handle attr(H5Acreate2(object, name, type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, name);
+  check(H5Awrite(attr, type, &value), name);
+}
+
+template <typename T>
+T read_scalar_attribute(hid_t object, const char* name, hid_t type) {
+  T value{};
+  Handle attr(H5Aopen(object, name, H5P_DEFAULT), H5Aclose, name);
+  check(H5Aread(attr, type, &value), name);
+  return value;
+}
+
+void write_dataset(hid_t parent, const std::string& name, const std::vector<hsize_t>& dims,
+                   const double* data) {
+  Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose,
+               "dataspace " + name);
+  Handle set(H5Dcreate2(parent, name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT,
+                        H5P_DEFAULT),
+             H5Dclose, "create " + name);
+  check(H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name.c_str());
+}
+
+// Appends one value to an extendible 1D dataset, creating it on first use.
+void append_value(hid_t group, const std::string& name, double value) {
+  if (H5Lexists(group, name.c_str(), H5P_DEFAULT) <= 0) {
+    hsize_t dims = 0, maxdims = H5S_UNLIMITED, chunk = 256;
+    Handle space(H5Screate_simple(1, &dims, &maxdims), H5Sclose, "dataspace " + name);
+    Handle props(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "properties");
+    check(H5Pset_chunk(props, 1, &chunk), "set chunk");
+    Handle set(H5Dcreate2(group, name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, props,
+                          H5P_DEFAULT),
+               H5Dclose, "create " + name);
+  }
+  Handle set(H5Dopen2(group, name.c_str(), H5P_DEFAULT), H5Dclose, "open " + name);
+  hsize_t size = 0;
+  {
+    Handle space(H5Dget_space(set), H5Sclose, "space");
+    H5Sget_simple_extent_dims(space, &size, nullptr);
+  }
+  hsize_t new_size = size + 1;
+  check(H5Dset_extent(set, &new_size), "extend");
+  Handle file_space(H5Dget_space(set), H5Sclose, "space");
+  hsize_t start = size, count = 1;
+  check(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, &start, nullptr, &count, nullptr),
+        "select");
+  Handle memory_space(H5Screate_simple(1, &count, nullptr), H5Sclose, "memory space");
+  check(H5Dwrite(set, H5T_NATIVE_DOUBLE, memory_space, file_space, H5P_DEFAULT, &value), "append");
+}
+
+std::string snapshot_group(int index) { return "/snapshots/" + std::to_string(index); }
+
+// Writes `text` to `path` through a temporary file and a rename, so readers never see half.
+void write_atomically(const std::filesystem::path& path, const std::string& text) {
+  auto tmp = path;
+  tmp += ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << text;
+    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace
+
+ResultFile::ResultFile(const std::filesystem::path& path, const Metadata& metadata)
+    : path_(path) {
+  std::lock_guard lock(hdf5_mutex());
+  file_ = check_id(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+                   "create " + path.string());
+  write_string_attribute(file_, "debris_version", DEBRIS_VERSION);
+  write_string_attribute(file_, "run_id", metadata.run_id);
+  write_string_attribute(file_, "summary", metadata.summary);
+  write_string_attribute(file_, "scenario", metadata.scenario);
+  Handle(H5Gcreate2(file_, "/snapshots", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+         "group /snapshots");
+  Handle(H5Gcreate2(file_, "/diagnostics", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+         "group /diagnostics");
+  check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
+}
+
+ResultFile::~ResultFile() {
+  std::lock_guard lock(hdf5_mutex());
+  if (file_ >= 0) H5Fclose(file_);
+}
+
+void ResultFile::write_mesh(const StructuredMesh& mesh) {
+  std::lock_guard lock(hdf5_mutex());
+  nx_ = mesh.nx;
+  ny_ = mesh.ny;
+  Handle group(H5Gcreate2(file_, "/mesh", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+               "group /mesh");
+  const auto nx = static_cast<hsize_t>(mesh.nx), ny = static_cast<hsize_t>(mesh.ny);
+  write_dataset(group, "nodes", {ny + 1, nx + 1, 3}, mesh.nodes.data());
+  write_dataset(group, "x_centres", {nx}, mesh.x_centres.data());
+  write_dataset(group, "y_centres", {ny}, mesh.y_centres.data());
+  check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
+}
+
+void ResultFile::write_snapshot(double time, long step, const std::vector<Field>& fields,
+                                const std::vector<std::pair<std::string, double>>& diagnostics) {
+  std::lock_guard lock(hdf5_mutex());
+  SnapshotInfo info{snapshot_count(), time, step, {}};
+  Handle group(H5Gcreate2(file_, snapshot_group(info.index).c_str(), H5P_DEFAULT, H5P_DEFAULT,
+                          H5P_DEFAULT),
+               H5Gclose, "snapshot group");
+  write_scalar_attribute(group, "time", H5T_NATIVE_DOUBLE, time);
+  write_scalar_attribute(group, "step", H5T_NATIVE_LONG, step);
+  field_units_.clear();
+  for (const auto& field : fields) {
+    if (field.values.size() != static_cast<size_t>(nx_) * static_cast<size_t>(ny_))
+      throw std::logic_error("field " + field.name + " does not match the mesh");
+    write_dataset(group, field.name,
+                  {static_cast<hsize_t>(ny_), static_cast<hsize_t>(nx_)}, field.values.data());
+    Handle set(H5Dopen2(group, field.name.c_str(), H5P_DEFAULT), H5Dclose, field.name);
+    write_string_attribute(set, "units", field.units);
+    info.fields.push_back(field.name);
+    field_units_.push_back(field.units);
+  }
+  std::string names;
+  for (const auto& field : info.fields) names += (names.empty() ? "" : ",") + field;
+  write_string_attribute(group, "fields", names);
+  append_diagnostics(time, step, diagnostics);
+  check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
+  snapshots_.push_back(std::move(info));
+  write_xdmf();
+}
+
+void ResultFile::append_diagnostics(
+    double time, long step, const std::vector<std::pair<std::string, double>>& diagnostics) {
+  Handle group(H5Gopen2(file_, "/diagnostics", H5P_DEFAULT), H5Gclose, "group /diagnostics");
+  append_value(group, "time", time);
+  append_value(group, "step", static_cast<double>(step));
+  for (const auto& [name, value] : diagnostics) append_value(group, name, value);
+}
+
+void ResultFile::write_xdmf() const {
+  const std::string h5 = path_.filename().string();
+  std::ostringstream x;
+  x.precision(17);
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+    << "  <Grid Name=\"run\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const auto& s : snapshots_) {
+    x << "   <Grid Name=\"snapshot " << s.index << "\" GridType=\"Uniform\">\n"
+      << "    <Time Value=\"" << s.time << "\"/>\n"
+      << "    <Topology TopologyType=\"2DSMesh\" Dimensions=\"" << ny_ + 1 << ' ' << nx_ + 1
+      << "\"/>\n"
+      << "    <Geometry GeometryType=\"XYZ\">\n"
+      << "     <DataItem Dimensions=\"" << (ny_ + 1) * (nx_ + 1) << " 3\" NumberType=\"Float\" "
+      << "Precision=\"8\" Format=\"HDF\">" << h5 << ":/mesh/nodes</DataItem>\n"
+      << "    </Geometry>\n";
+    for (const auto& name : s.fields)
+      x << "    <Attribute Name=\"" << name << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
+        << "     <DataItem Dimensions=\"" << ny_ << ' ' << nx_ << "\" NumberType=\"Float\" "
+        << "Precision=\"8\" Format=\"HDF\">" << h5 << ':' << snapshot_group(s.index) << '/'
+        << name << "</DataItem>\n    </Attribute>\n";
+    x << "   </Grid>\n";
+  }
+  x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  auto xdmf = path_;
+  xdmf.replace_extension(".xdmf");
+  write_atomically(xdmf, x.str());
+}
+
+std::vector<SnapshotInfo> list_snapshots(const std::filesystem::path& path) {
+  std::lock_guard lock(hdf5_mutex());
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+              "open " + path.string());
+  Handle group(H5Gopen2(file, "/snapshots", H5P_DEFAULT), H5Gclose, "group /snapshots");
+  H5G_info_t group_info;
+  check(H5Gget_info(group, &group_info), "group info");
+  std::vector<SnapshotInfo> result;
+  for (int index = 0; index < static_cast<int>(group_info.nlinks); ++index) {
+    const auto name = snapshot_group(index);
+    if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) break;
+    Handle snap(H5Gopen2(file, name.c_str(), H5P_DEFAULT), H5Gclose, name);
+    SnapshotInfo info{index, read_scalar_attribute<double>(snap, "time", H5T_NATIVE_DOUBLE),
+                      read_scalar_attribute<long>(snap, "step", H5T_NATIVE_LONG),
+                      {}};
+    std::stringstream names(read_string_attribute(snap, "fields"));
+    for (std::string field; std::getline(names, field, ',');) info.fields.push_back(field);
+    result.push_back(std::move(info));
+  }
+  return result;
+}
+
+Field read_field(const std::filesystem::path& path, int index, const std::string& name,
+                 std::vector<long>& shape) {
+  std::lock_guard lock(hdf5_mutex());
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+              "open " + path.string());
+  const auto location = snapshot_group(index) + "/" + name;
+  if (H5Lexists(file, snapshot_group(index).c_str(), H5P_DEFAULT) <= 0)
+    throw std::out_of_range("no snapshot " + std::to_string(index));
+  if (H5Lexists(file, location.c_str(), H5P_DEFAULT) <= 0)
+    throw std::out_of_range("snapshot " + std::to_string(index) + " has no field " + name);
+  Handle set(H5Dopen2(file, location.c_str(), H5P_DEFAULT), H5Dclose, location);
+  Handle space(H5Dget_space(set), H5Sclose, "space");
+  hsize_t dims[2] = {0, 0};
+  const int rank = H5Sget_simple_extent_dims(space, dims, nullptr);
+  shape.assign(dims, dims + rank);
+  Field field{name, {}, std::vector<double>(dims[0] * (rank > 1 ? dims[1] : 1))};
+  check(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, field.values.data()),
+        location.c_str());
+  return field;
+}
+
+std::string read_file_bytes(const std::filesystem::path& path) {
+  std::lock_guard lock(hdf5_mutex());
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::out_of_range("no file " + path.string());
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  return bytes.str();
+}
+
+void write_snapshot_file(const std::filesystem::path& path, int index, double time,
+                         const std::vector<Field>& fields, const std::vector<long>& shape) {
+  std::lock_guard lock(hdf5_mutex());
+  Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+              "create " + path.string());
+  write_scalar_attribute(file, "index", H5T_NATIVE_INT, index);
+  write_scalar_attribute(file, "time", H5T_NATIVE_DOUBLE, time);
+  std::vector<hsize_t> dims(shape.begin(), shape.end());
+  for (const auto& field : fields) write_dataset(file, field.name, dims, field.values.data());
+}
+
+}  // namespace debris::io

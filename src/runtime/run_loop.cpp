@@ -1,0 +1,98 @@
+#include "debris/runtime/run_loop.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+
+#include "debris/scenario/build.hpp"
+#include "debris/scenario/load.hpp"
+#include "debris/v1/scenario.pb.h"
+
+namespace debris::runtime {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+ProgressReport progress_of(const Simulation& simulation, const RunLoopOptions& options,
+                           Clock::time_point start, double dt) {
+  return {simulation.step_count(), simulation.time(), options.end_time, seconds_since(start), dt,
+          simulation.diagnostics()};
+}
+
+void write_snapshot(Simulation& simulation, io::ResultFile& result, RunObserver& observer) {
+  const auto fields = simulation.fields();
+  result.write_snapshot(simulation.time(), simulation.step_count(), fields,
+                        simulation.diagnostics());
+  SnapshotReport report{result.snapshot_count() - 1, simulation.time(), {}};
+  for (const auto& f : fields) report.fields.push_back(f.name);
+  observer.on_snapshot(report);
+}
+
+}  // namespace
+
+RunOutcome run_loop(Simulation& simulation, io::ResultFile& result, const RunLoopOptions& options,
+                    RunObserver& observer, std::stop_token stop) {
+  const auto start = Clock::now();
+  const double end = options.end_time;
+  // Times within this of an output time count as that time (round-off in t += dt).
+  const double tolerance = 1e-9 * options.output_interval;
+  result.write_mesh(simulation.mesh());
+  write_snapshot(simulation, result, observer);
+  observer.on_progress(progress_of(simulation, options, start, 0.0));
+  long next_output = 1;
+  auto last_report = Clock::now();
+  double dt = 0.0;
+  while (simulation.time() < end - tolerance) {
+    if (stop.stop_requested()) {
+      write_snapshot(simulation, result, observer);
+      observer.on_progress(progress_of(simulation, options, start, dt));
+      return RunOutcome::cancelled;
+    }
+    const double t_output = std::min(end, static_cast<double>(next_output) * options.output_interval);
+    dt = simulation.stable_time_step();
+    if (!(dt > 0.0) || !std::isfinite(dt))
+      throw std::runtime_error("time step " + std::to_string(dt) + " at step " +
+                               std::to_string(simulation.step_count()) + " is not positive");
+    dt = std::min(dt, t_output - simulation.time());
+    simulation.advance(dt);
+    if (!simulation.state_is_finite())
+      throw std::runtime_error("the state became non-finite at step " +
+                               std::to_string(simulation.step_count()) +
+                               ", t = " + std::to_string(simulation.time()) + " s");
+    const bool at_output = simulation.time() >= t_output - tolerance;
+    if (at_output) {
+      write_snapshot(simulation, result, observer);
+      ++next_output;
+    }
+    if (at_output || std::chrono::duration<double>(Clock::now() - last_report).count() >=
+                         options.progress_interval_s) {
+      observer.on_progress(progress_of(simulation, options, start, dt));
+      last_report = Clock::now();
+    }
+  }
+  return RunOutcome::completed;
+}
+
+RunOutcome run_scenario(const v1::Scenario& scenario, const std::filesystem::path& directory,
+                        const std::string& run_id, RunObserver& observer, std::stop_token stop) {
+  std::filesystem::create_directories(directory);
+  const auto json = scenario::to_json(scenario);
+  {
+    std::ofstream out(directory / "scenario.json", std::ios::trunc);
+    out << json << '\n';
+    if (!out) throw std::runtime_error("cannot write " + (directory / "scenario.json").string());
+  }
+  auto simulation = scenario::build_simulation(scenario);
+  observer.on_log(LogLevel::info, "built " + simulation->summary());
+  io::ResultFile result(directory / "result.h5", {run_id, simulation->summary(), json});
+  const RunLoopOptions options{scenario.end_time(), scenario.output_interval()};
+  return run_loop(*simulation, result, options, observer, stop);
+}
+
+}  // namespace debris::runtime

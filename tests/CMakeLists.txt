@@ -1,0 +1,29 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# debris_test(NAME SOURCES... [LABELS l...] [LIBS l...])
+# One GoogleTest executable; every test case is registered with CTest.
+function(debris_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LABELS;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_compile_options(${name} PRIVATE ${DEBRIS_WARNINGS})
+  target_link_libraries(${name} PRIVATE debris GTest::gtest_main ${T_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    DEBRIS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    DEBRISD_PATH="$<TARGET_FILE:debrisd>"
+    DEBRIS_CLI_PATH="$<TARGET_FILE:debris_cli>")
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+file(GLOB UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
+debris_test(unit_tests SOURCES ${UNIT_TESTS} LABELS unit)
+
+file(GLOB VALIDATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/validation/*.cpp)
+debris_test(validation_tests SOURCES ${VALIDATION_TESTS} LABELS validation)
+
+file(GLOB SERVICE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/*.cpp)
+debris_test(service_tests SOURCES ${SERVICE_TESTS} LABELS service LIBS debris_client)
+add_dependencies(service_tests debrisd debris_cli)

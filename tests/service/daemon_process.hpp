@@ -1,0 +1,86 @@
+#pragma once
+// A real debrisd in a child process on an ephemeral loopback port, for the service tests.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace debris::test_support {
+
+class DaemonProcess {
+ public:
+  DaemonProcess(const std::filesystem::path& data, int workers = 1, int threads = 1)
+      : data_(data), workers_(workers), threads_(threads) {
+    start();
+  }
+  ~DaemonProcess() {
+    if (pid_ > 0) kill_hard();
+  }
+
+  void start() {
+    const auto address_file = data_ / "test.address";
+    std::filesystem::create_directories(data_);
+    std::filesystem::remove(address_file);
+    pid_ = fork();
+    if (pid_ == 0) {
+      const std::string log = (data_ / "debrisd.log").string();
+      freopen(log.c_str(), "a", stderr);
+      freopen(log.c_str(), "a", stdout);
+      std::vector<std::string> args = {DEBRISD_PATH,     "--data",
+                                       data_.string(),   "--listen",
+                                       "127.0.0.1:0",    "--workers",
+                                       std::to_string(workers_), "--threads-per-run",
+                                       std::to_string(threads_), "--address-file",
+                                       address_file.string()};
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (std::chrono::steady_clock::now() < deadline) {
+      std::ifstream in(address_file);
+      if (in >> address_) return;
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        throw std::runtime_error("debrisd exited at start; see " + (data_ / "debrisd.log").string());
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    throw std::runtime_error("debrisd did not start within 30 s");
+  }
+
+  // SIGTERM and wait; returns the exit status.
+  int terminate() {
+    ::kill(pid_, SIGTERM);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  void kill_hard() {
+    ::kill(pid_, SIGKILL);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+  }
+  bool alive() const { return pid_ > 0 && ::kill(pid_, 0) == 0; }
+  const std::string& address() const { return address_; }
+
+ private:
+  std::filesystem::path data_;
+  int workers_, threads_;
+  pid_t pid_ = -1;
+  std::string address_;
+};
+
+}  // namespace debris::test_support

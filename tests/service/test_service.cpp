@@ -1,0 +1,295 @@
+// The service end to end: a real debrisd, the client library the CLI uses, loopback.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <atomic>
+#include <thread>
+
+#include "client.hpp"
+#include "daemon_process.hpp"
+#include "debris/io/result_file.hpp"
+#include "debris/runtime/run_loop.hpp"
+#include "debris/scenario/load.hpp"
+
+using namespace debris;
+using namespace std::chrono_literals;
+
+namespace {
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  auto dir = std::filesystem::temp_directory_path() / ("debris_service_" + name + "_" +
+                                                       std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// The example flume at a chosen resolution and end time.
+v1::Scenario flume(int cells_x, int cells_y, double end_time) {
+  auto s = scenario::load_scenario_file(std::filesystem::path(DEBRIS_SOURCE_DIR) /
+                                        "examples/flume.json");
+  s.set_end_time(end_time);
+  s.set_output_interval(end_time / 5);
+  s.mutable_shallow()->mutable_grid()->set_cells_x(cells_x);
+  s.mutable_shallow()->mutable_grid()->set_cells_y(cells_y);
+  return s;
+}
+v1::Scenario small() { return flume(108, 6, 0.5); }
+// Several seconds of work on one thread.
+v1::Scenario slow() { return flume(432, 72, 1.5); }
+
+v1::Run wait_final(client::Client& c, const std::string& id, std::chrono::seconds limit = 120s) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < deadline) {
+    auto run = c.get(id);
+    if (run.state() == v1::SUCCEEDED || run.state() == v1::FAILED ||
+        run.state() == v1::CANCELLED)
+      return run;
+    std::this_thread::sleep_for(50ms);
+  }
+  throw std::runtime_error("run " + id + " did not finish in time");
+}
+
+// Blocks until the run reports progress beyond step 0.
+void wait_running(client::Client& c, const std::string& id) {
+  c.watch(id, 0, [](const v1::RunEvent& e) {
+    return !(e.has_progress() && e.progress().step() > 0);
+  });
+}
+
+grpc::StatusCode code_of(const std::function<void()>& call) {
+  try {
+    call();
+  } catch (const client::ClientError& e) {
+    return e.code();
+  }
+  return grpc::StatusCode::OK;
+}
+
+}  // namespace
+
+TEST(Service, SubmitWatchFetchMatchesLocalRun) {
+  const auto dir = fresh_dir("submit");
+  test_support::DaemonProcess daemon(dir / "data");
+  client::Client c(daemon.address());
+  const auto scenario = small();
+  const auto run = c.submit(scenario);
+  EXPECT_EQ(run.state(), v1::QUEUED);
+
+  std::vector<v1::RunEvent> events;
+  c.watch(run.id(), 0, [&](const v1::RunEvent& e) {
+    events.push_back(e);
+    return true;
+  });
+  ASSERT_FALSE(events.empty());
+  EXPECT_TRUE(events.front().has_current());
+  double last_time = -1;
+  long last_step = -1, last_seq = 0;
+  int snapshots = 0;
+  for (const auto& e : events) {
+    if (e.seq() > 0) {
+      EXPECT_EQ(e.seq(), last_seq + 1) << "events are numbered without gaps";
+      last_seq = e.seq();
+    }
+    if (e.has_progress()) {
+      EXPECT_GE(e.progress().sim_time(), last_time) << "progress went backwards";
+      EXPECT_GE(e.progress().step(), last_step);
+      last_time = e.progress().sim_time();
+      last_step = e.progress().step();
+    }
+    snapshots += e.has_snapshot();
+  }
+  EXPECT_DOUBLE_EQ(last_time, scenario.end_time());
+  EXPECT_EQ(snapshots, 6);  // t = 0 and five outputs
+  ASSERT_TRUE(events.back().has_state());
+  EXPECT_EQ(events.back().state().state(), v1::SUCCEEDED) << events.back().state().message();
+
+  // The daemon's last snapshot equals a local-mode run of the same scenario, value for value.
+  const auto remote = c.read_snapshot(run.id(), -1, {}, 1000);  // small chunks: reassembly
+  omp_set_num_threads(1);
+  runtime::RunObserver quiet;
+  std::stop_source never;
+  runtime::run_scenario(scenario, dir / "local", "local", quiet, never.get_token());
+  ASSERT_EQ(remote.index, 5);
+  ASSERT_EQ(remote.shape, (std::vector<long>{6, 108}));
+  for (const auto& field : remote.fields) {
+    std::vector<long> shape;
+    const auto local = io::read_field(dir / "local/result.h5", 5, field.name, shape);
+    EXPECT_EQ(local.values, field.values) << field.name;
+  }
+  EXPECT_FALSE(remote.fields.empty());
+
+  const auto file = dir / "fetched.h5";
+  EXPECT_GT(c.download_result(run.id(), file), 0);
+  EXPECT_EQ(io::list_snapshots(file).size(), 6u);
+  EXPECT_TRUE(std::filesystem::exists(run.result_dir() + "/result.xdmf"));
+  EXPECT_TRUE(std::filesystem::exists(run.result_dir() + "/scenario.json"));
+  EXPECT_TRUE(std::filesystem::exists(run.result_dir() + "/run.log"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Service, InvalidScenarioIsRejectedAndNothingQueued) {
+  const auto dir = fresh_dir("invalid");
+  test_support::DaemonProcess daemon(dir / "data");
+  client::Client c(daemon.address());
+  auto bad = small();
+  bad.mutable_shallow()->mutable_material()->set_bed_friction_deg(95);
+  try {
+    c.submit(bad);
+    FAIL() << "accepted an invalid scenario";
+  } catch (const client::ClientError& e) {
+    EXPECT_EQ(e.code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_NE(std::string(e.what()).find("shallow.material.bed_friction_deg"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_TRUE(c.list().empty());
+  const auto report = c.validate(bad);
+  EXPECT_FALSE(report.valid());
+  ASSERT_GT(report.errors_size(), 0);
+  EXPECT_EQ(report.errors(0).field(), "shallow.material.bed_friction_deg");
+  EXPECT_TRUE(c.validate(small()).valid());
+  EXPECT_TRUE(c.list().empty());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Service, CancelRunningRunKeepsPartialResults) {
+  const auto dir = fresh_dir("cancel");
+  test_support::DaemonProcess daemon(dir / "data");
+  client::Client c(daemon.address());
+  const auto run = c.submit(slow());
+  wait_running(c, run.id());
+  const auto asked = std::chrono::steady_clock::now();
+  c.cancel(run.id());
+  const auto final = wait_final(c, run.id());
+  EXPECT_EQ(final.state(), v1::CANCELLED) << final.message();
+  EXPECT_LT(std::chrono::steady_clock::now() - asked, 5s) << "cancel took too long";
+  EXPECT_LT(final.progress().sim_time(), 1.5);
+  const auto partial = c.read_snapshot(run.id(), -1, {"depth"});
+  ASSERT_EQ(partial.fields.size(), 1u);
+  EXPECT_GE(partial.index, 1) << "the state at cancellation is kept as a snapshot";
+  EXPECT_EQ(code_of([&] { c.cancel(run.id()); }), grpc::StatusCode::FAILED_PRECONDITION);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Service, QueuedRunsSurviveARestart) {
+  const auto dir = fresh_dir("restart");
+  auto daemon = std::make_unique<test_support::DaemonProcess>(dir / "data");
+  std::vector<std::string> ids;
+  {
+    client::Client c(daemon->address());
+    ids.push_back(c.submit(slow()).id());
+    ids.push_back(c.submit(small()).id());
+    ids.push_back(c.submit(small()).id());
+    wait_running(c, ids[0]);
+    EXPECT_EQ(c.get(ids[1]).state(), v1::QUEUED);
+  }
+  EXPECT_EQ(daemon->terminate(), 0) << "SIGTERM stops the daemon cleanly";
+  daemon = std::make_unique<test_support::DaemonProcess>(dir / "data");
+  client::Client c(daemon->address());
+  EXPECT_EQ(c.list().size(), 3u);
+  for (const auto& id : ids) {
+    const auto run = wait_final(c, id);
+    EXPECT_EQ(run.state(), v1::SUCCEEDED) << id << ": " << run.message();
+  }
+  // Submission order is kept: the first run was interrupted and started again.
+  EXPECT_EQ(c.get(ids[0]).attempts(), 2);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Service, KilledDaemonRerunsTheInterruptedRun) {
+  const auto dir = fresh_dir("kill9");
+  auto daemon = std::make_unique<test_support::DaemonProcess>(dir / "data");
+  std::string id;
+  long seq_before = 0;
+  {
+    client::Client c(daemon->address());
+    id = c.submit(flume(216, 36, 1.5)).id();
+    wait_running(c, id);
+    seq_before = c.get(id).last_event_seq();
+  }
+  daemon->kill_hard();
+  daemon = std::make_unique<test_support::DaemonProcess>(dir / "data");
+  client::Client c(daemon->address());
+  const auto run = wait_final(c, id);
+  EXPECT_EQ(run.state(), v1::SUCCEEDED) << run.message();
+  EXPECT_EQ(run.attempts(), 2);
+  EXPECT_GT(run.last_event_seq(), seq_before) << "events continue after the restart";
+  // The event log tells what happened: re-queued with a reason.
+  bool requeued = false;
+  c.watch(id, seq_before, [&](const v1::RunEvent& e) {
+    if (e.has_state() && e.state().state() == v1::QUEUED)
+      requeued = e.state().message().find("queued again") != std::string::npos;
+    return true;
+  });
+  EXPECT_TRUE(requeued);
+  EXPECT_EQ(io::list_snapshots(run.result_dir() + "/result.h5").size(), 6u);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Service, TwoWatchersSeeTheSameEventsAndADisconnectDisturbsNothing) {
+  const auto dir = fresh_dir("watchers");
+  test_support::DaemonProcess daemon(dir / "data");
+  client::Client c(daemon.address());
+  const auto run = c.submit(flume(216, 36, 1.0));
+  std::vector<std::string> a, b;
+  auto collect = [&](std::vector<std::string>& out) {
+    client::Client own(daemon.address());
+    own.watch(run.id(), 0, [&](const v1::RunEvent& e) {
+      if (e.seq() > 0) out.push_back(e.SerializeAsString());
+      return true;
+    });
+  };
+  std::thread first(collect, std::ref(a)), second(collect, std::ref(b));
+  // A third watcher hangs up after three events.
+  int seen = 0;
+  client::Client(daemon.address()).watch(run.id(), 0, [&](const v1::RunEvent&) {
+    return ++seen < 3;
+  });
+  first.join();
+  second.join();
+  EXPECT_EQ(seen, 3);
+  EXPECT_EQ(a, b);
+  EXPECT_GT(a.size(), 8u);
+  EXPECT_EQ(c.get(run.id()).state(), v1::SUCCEEDED);
+  // Resuming from a sequence number yields exactly the rest, after the current state.
+  std::vector<std::string> rest;
+  bool opened_with_current = false;
+  c.watch(run.id(), 4, [&](const v1::RunEvent& e) {
+    if (e.seq() == 0) opened_with_current = e.has_current();
+    else rest.push_back(e.SerializeAsString());
+    return true;
+  });
+  EXPECT_TRUE(opened_with_current);
+  EXPECT_EQ(rest, std::vector<std::string>(a.begin() + 4, a.end()));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Service, ErrorsListingAndDeletion) {
+  const auto dir = fresh_dir("errors");
+  test_support::DaemonProcess daemon(dir / "data", 1, 1);
+  client::Client c(daemon.address());
+  EXPECT_EQ(code_of([&] { c.get("nope"); }), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(code_of([&] { c.cancel("nope"); }), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(code_of([&] { c.read_snapshot("nope", 0, {}); }), grpc::StatusCode::NOT_FOUND);
+  const auto first = c.submit(slow());
+  const auto queued = c.submit(small());
+  EXPECT_EQ(code_of([&] { c.remove(first.id()); }), grpc::StatusCode::FAILED_PRECONDITION);
+  // A queued run is cancelled at once.
+  EXPECT_EQ(c.cancel(queued.id()).state(), v1::CANCELLED);
+  c.cancel(first.id());
+  EXPECT_EQ(wait_final(c, first.id()).state(), v1::CANCELLED);
+  const auto done = c.submit(small());
+  wait_final(c, done.id());
+  EXPECT_EQ(code_of([&] { c.read_snapshot(done.id(), 99, {}); }), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(code_of([&] { c.read_snapshot(done.id(), 0, {"no_such_field"}); }),
+            grpc::StatusCode::NOT_FOUND);
+  // Paging and filtering.
+  EXPECT_EQ(c.list(v1::RUN_STATE_UNSPECIFIED, 1).size(), 3u);
+  EXPECT_EQ(c.list(v1::CANCELLED).size(), 2u);
+  EXPECT_EQ(c.list(v1::SUCCEEDED).size(), 1u);
+  c.remove(done.id());
+  EXPECT_EQ(code_of([&] { c.get(done.id()); }), grpc::StatusCode::NOT_FOUND);
+  EXPECT_FALSE(std::filesystem::exists(done.result_dir()));
+  EXPECT_TRUE(daemon.alive());
+  std::filesystem::remove_all(dir);
+}
