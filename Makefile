@@ -23,6 +23,7 @@ long-validation: build
 
 bench: build
 	$(BUILD)/bench/bench_fv --benchmark_counters_tabular=true
+	$(BUILD)/bench/bench_service
 
 clean:
 	rm -rf $(BUILD)

@@ -6,7 +6,9 @@ build=${BUILD:-build}
 data=${DEBRIS_DATA:-debris-data}
 scenario=${1:-examples/flume.json}
 
-"$build/debrisd" --data "$data" &
+mkdir -p "$data"
+echo "debrisd: data in $data, log in $data/debrisd.log"
+"$build/debrisd" --data "$data" 2>>"$data/debrisd.log" &
 daemon=$!
 trap 'kill -TERM $daemon 2>/dev/null; wait $daemon 2>/dev/null || true' EXIT
 

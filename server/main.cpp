@@ -19,11 +19,11 @@ int main(int argc, char** argv) {
   app.add_option("--listen", config.listen, "Address to listen on (port 0: any free port)")
       ->capture_default_str();
   app.add_option("--workers", config.workers, "Runs executed at once")
-      ->check(CLI::PositiveNumber)
+      ->check(CLI::Range(1, 1024))
       ->capture_default_str();
   app.add_option("--threads-per-run", config.threads_per_run,
                  "OpenMP threads of each run (0: cores / workers)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(CLI::Range(0, 1024))
       ->capture_default_str();
   std::string address_file;
   app.add_option("--address-file", address_file,

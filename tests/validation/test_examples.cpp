@@ -1,0 +1,59 @@
+// Every scenario in examples/ runs to its end through the same path as the daemon
+// (runtime::run_scenario), conserving volume (inside + outflowed) and staying finite.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "debris/io/result_file.hpp"
+#include "debris/runtime/run_loop.hpp"
+#include "debris/scenario/load.hpp"
+
+using namespace debris;
+
+namespace {
+
+// Keeps the first and the latest diagnostics of a run.
+class Recorder : public runtime::RunObserver {
+ public:
+  void on_progress(const runtime::ProgressReport& p) override {
+    std::map<std::string, double> d(p.diagnostics.begin(), p.diagnostics.end());
+    if (first.empty()) first = d;
+    last = d;
+    last_time = p.sim_time;
+    if (p.sim_time < previous_time) went_backwards = true;
+    previous_time = p.sim_time;
+  }
+  std::map<std::string, double> first, last;
+  double last_time = 0, previous_time = 0;
+  bool went_backwards = false;
+};
+
+void run_example(const std::string& name) {
+  const auto path = std::filesystem::path(DEBRIS_SOURCE_DIR) / "examples" / name;
+  const auto scenario = scenario::load_scenario_file(path);
+  const auto dir = std::filesystem::temp_directory_path() / ("debris_example_" + name);
+  std::filesystem::remove_all(dir);
+  Recorder recorder;
+  std::stop_source never;
+  const auto outcome = runtime::run_scenario(scenario, dir, name, recorder, never.get_token());
+  EXPECT_EQ(outcome, runtime::RunOutcome::completed);
+  EXPECT_DOUBLE_EQ(recorder.last_time, scenario.end_time());
+  EXPECT_FALSE(recorder.went_backwards);
+  // Volume is conserved by the flux form to round-off; what leaves is counted (1e-12 relative).
+  const double v0 = recorder.first.at("mass");
+  const double v1 = recorder.last.at("mass") + recorder.last.at("outflow");
+  EXPECT_LE(std::abs(v1 - v0), 1e-12 * v0) << name << ": volume " << v0 << " -> " << v1;
+  const auto expected = 1 + static_cast<size_t>(
+                                std::ceil(scenario.end_time() / scenario.output_interval() - 1e-9));
+  EXPECT_EQ(io::list_snapshots(dir / "result.h5").size(), expected);
+  EXPECT_TRUE(std::filesystem::exists(dir / "result.xdmf"));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+
+TEST(Examples, Flume) { run_example("flume.json"); }
+TEST(Examples, DamBreak) { run_example("dam_break.json"); }
+TEST(Examples, PileOnPlane) { run_example("pile_on_plane.txtpb"); }
+TEST(Examples, ValleyRaster) { run_example("valley_raster.json"); }
