@@ -1,8 +1,12 @@
 find_package(benchmark REQUIRED)
-file(GLOB BENCH_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-foreach(src ${BENCH_SRCS})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_compile_options(${name} PRIVATE ${DEBRIS_WARNINGS})
-  target_link_libraries(${name} PRIVATE debris benchmark::benchmark)
-endforeach()
+
+add_executable(bench_fv bench_fv.cpp)
+target_compile_options(bench_fv PRIVATE ${DEBRIS_WARNINGS})
+target_link_libraries(bench_fv PRIVATE debris benchmark::benchmark)
+
+add_executable(bench_service bench_service.cpp)
+target_compile_options(bench_service PRIVATE ${DEBRIS_WARNINGS})
+target_compile_definitions(bench_service PRIVATE DEBRIS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                                 DEBRISD_PATH="$<TARGET_FILE:debrisd>")
+target_link_libraries(bench_service PRIVATE debris_client benchmark::benchmark)
+add_dependencies(bench_service debrisd)

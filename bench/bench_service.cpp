@@ -14,8 +14,7 @@ using Clock = std::chrono::steady_clock;
 
 debris::test_support::DaemonProcess& daemon() {
   static debris::test_support::DaemonProcess d(
-      std::filesystem::temp_directory_path() / ("debris_bench_" + std::to_string(getpid())), 1,
-      0);
+      std::filesystem::temp_directory_path() / ("debris_bench_" + std::to_string(getpid())), 1, 0);
   return d;
 }
 

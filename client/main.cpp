@@ -10,7 +10,7 @@
 #include "client.hpp"
 #include "debris/core/error.hpp"
 #include "debris/io/result_file.hpp"
-#include "debris/runtime/run_loop.hpp"
+#include "debris/runtime/events.hpp"
 #include "debris/scenario/build.hpp"
 #include "debris/scenario/load.hpp"
 #include "debris/scenario/validate.hpp"
@@ -94,8 +94,8 @@ int watch(client::Client& c, const std::string& id, const Options& o) {
                     << (e.state().message().empty() ? "" : " (" + e.state().message() + ")")
                     << std::endl;
         } else if (e.has_snapshot() && !terminal) {
-          std::cout << id << ": snapshot " << e.snapshot().index() << " at t = "
-                    << e.snapshot().sim_time() << " s" << std::endl;
+          std::cout << id << ": snapshot " << e.snapshot().index()
+                    << " at t = " << e.snapshot().sim_time() << " s" << std::endl;
         } else if (e.has_log() && e.log().level() != v1::LogLine::INFO) {
           end_bar();
           std::cout << id << ": " << e.log().text() << std::endl;
@@ -111,8 +111,8 @@ int watch(client::Client& c, const std::string& id, const Options& o) {
   end_bar();
   last_run = c.get(id);
   if (!o.json && last_run.state() == v1::SUCCEEDED)
-    std::cout << "results: " << last_run.result_dir() << "/result.h5 (ParaView: "
-              << last_run.result_dir() << "/result.xdmf)" << std::endl;
+    std::cout << "results: " << last_run.result_dir()
+              << "/result.h5 (ParaView: " << last_run.result_dir() << "/result.xdmf)" << std::endl;
   return final_exit(last_run);
 }
 
@@ -124,8 +124,7 @@ void print_run(const v1::Run& run, const Options& o) {
   std::cout << "id:        " << run.id() << "\nname:      " << run.name()
             << "\nstate:     " << state_name(run.state());
   if (!run.message().empty()) std::cout << "\nmessage:   " << run.message();
-  if (run.has_progress())
-    std::cout << "\nprogress:  " << client::progress_line(run.progress(), 20);
+  if (run.has_progress()) std::cout << "\nprogress:  " << client::progress_line(run.progress(), 20);
   std::cout << "\nsnapshots: " << run.snapshots() << "\nattempts:  " << run.attempts()
             << "\nresults:   " << run.result_dir() << std::endl;
   for (const auto& d : run.progress().diagnostics())
@@ -137,17 +136,7 @@ class TerminalObserver : public runtime::RunObserver {
  public:
   explicit TerminalObserver(bool json) : json_(json), terminal_(on_terminal()) {}
   void on_progress(const runtime::ProgressReport& p) override {
-    v1::Progress progress;
-    progress.set_step(p.step);
-    progress.set_sim_time(p.sim_time);
-    progress.set_end_time(p.end_time);
-    progress.set_wall_seconds(p.wall_seconds);
-    progress.set_dt(p.dt);
-    for (const auto& [name, value] : p.diagnostics) {
-      auto* d = progress.add_diagnostics();
-      d->set_name(name);
-      d->set_value(value);
-    }
+    const auto progress = runtime::to_proto(p);
     if (json_)
       std::cout << json_of(progress) << std::endl;
     else if (terminal_)
@@ -167,10 +156,16 @@ int run_local(const std::string& file, const std::string& out_dir, const Options
   scenario::require_valid(scenario);
   TerminalObserver observer(o.json);
   std::stop_source never;
-  runtime::run_scenario(scenario, out_dir, "local", observer, never.get_token());
+  try {
+    runtime::run_scenario(scenario, out_dir, "local", observer, never.get_token());
+  } catch (const ScenarioError&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::cerr << (on_terminal() ? "\n" : "") << "run failed: " << e.what() << std::endl;
+    return run_failed;
+  }
   if (!o.json)
-    std::cout << (on_terminal() ? "\n" : "") << "results: " << out_dir << "/result.h5"
-              << std::endl;
+    std::cout << (on_terminal() ? "\n" : "") << "results: " << out_dir << "/result.h5" << std::endl;
   return ok;
 }
 

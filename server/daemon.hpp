@@ -1,11 +1,11 @@
 #pragma once
 // debrisd assembled: store, run manager and gRPC server with health and reflection.
+#include <grpcpp/grpcpp.h>
+
 #include <atomic>
 #include <filesystem>
 #include <memory>
 #include <string>
-
-#include <grpcpp/grpcpp.h>
 
 #include "run_manager.hpp"
 #include "service.hpp"

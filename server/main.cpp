@@ -47,10 +47,10 @@ int main(int argc, char** argv) {
       out << address << '\n';
     }
     std::filesystem::rename(address_file + ".tmp", address_file);
-    spdlog::info("debrisd {} listening on {} (data {}, {} workers x {} threads)", DEBRIS_VERSION,
-                 address, config.data_dir.string(), config.workers,
-                 config.threads_per_run == 0 ? std::string("auto")
-                                             : std::to_string(config.threads_per_run));
+    spdlog::info(
+        "debrisd {} listening on {} (data {}, {} workers x {} threads)", DEBRIS_VERSION, address,
+        config.data_dir.string(), config.workers,
+        config.threads_per_run == 0 ? std::string("auto") : std::to_string(config.threads_per_run));
     std::thread waiter([&] {
       int signal = 0;
       sigwait(&signals, &signal);

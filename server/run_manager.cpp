@@ -8,7 +8,7 @@
 #include <random>
 
 #include "debris/core/error.hpp"
-#include "debris/runtime/run_loop.hpp"
+#include "debris/runtime/events.hpp"
 
 namespace debris::server {
 
@@ -25,21 +25,6 @@ std::string new_run_id() {
   return id;
 }
 
-v1::Progress to_proto(const runtime::ProgressReport& p) {
-  v1::Progress out;
-  out.set_step(p.step);
-  out.set_sim_time(p.sim_time);
-  out.set_end_time(p.end_time);
-  out.set_wall_seconds(p.wall_seconds);
-  out.set_dt(p.dt);
-  for (const auto& [name, value] : p.diagnostics) {
-    auto* d = out.add_diagnostics();
-    d->set_name(name);
-    d->set_value(value);
-  }
-  return out;
-}
-
 // What a running run reports: the store first, then the watchers, and the run's log file.
 class StoreObserver : public runtime::RunObserver {
  public:
@@ -48,7 +33,7 @@ class StoreObserver : public runtime::RunObserver {
 
   void on_progress(const runtime::ProgressReport& p) override {
     v1::RunEvent event;
-    *event.mutable_progress() = to_proto(p);
+    *event.mutable_progress() = runtime::to_proto(p);
     publish(std::move(event));
   }
   void on_snapshot(const runtime::SnapshotReport& s) override {

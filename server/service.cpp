@@ -110,7 +110,8 @@ Status SimulationServiceImpl::ListRuns(grpc::ServerContext*, const v1::ListRunsR
       run.clear_scenario();
       *response->add_runs() = std::move(run);
     }
-    if (static_cast<int>(runs.size()) == limit) response->set_next_page_token(std::to_string(cursor));
+    if (static_cast<int>(runs.size()) == limit)
+      response->set_next_page_token(std::to_string(cursor));
     return Status::OK;
   });
 }
@@ -169,7 +170,8 @@ Status SimulationServiceImpl::ReadSnapshot(grpc::ServerContext* context,
     if (!std::filesystem::exists(path))
       throw std::out_of_range("run '" + request->id() + "' has no results yet");
     const auto snapshots = io::list_snapshots(path);
-    if (snapshots.empty()) throw std::out_of_range("run '" + request->id() + "' has no snapshot yet");
+    if (snapshots.empty())
+      throw std::out_of_range("run '" + request->id() + "' has no snapshot yet");
     const int index = request->index() < 0 ? snapshots.back().index : request->index();
     if (index >= static_cast<int>(snapshots.size()))
       throw std::out_of_range("run '" + request->id() + "' has no snapshot " +

@@ -83,9 +83,9 @@ void append_value(hid_t group, const std::string& name, double value) {
     Handle space(H5Screate_simple(1, &dims, &maxdims), H5Sclose, "dataspace " + name);
     Handle props(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "properties");
     check(H5Pset_chunk(props, 1, &chunk), "set chunk");
-    Handle set(H5Dcreate2(group, name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, props,
-                          H5P_DEFAULT),
-               H5Dclose, "create " + name);
+    Handle set(
+        H5Dcreate2(group, name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, props, H5P_DEFAULT),
+        H5Dclose, "create " + name);
   }
   Handle set(H5Dopen2(group, name.c_str(), H5P_DEFAULT), H5Dclose, "open " + name);
   hsize_t size = 0;
@@ -119,8 +119,7 @@ void write_atomically(const std::filesystem::path& path, const std::string& text
 
 }  // namespace
 
-ResultFile::ResultFile(const std::filesystem::path& path, const Metadata& metadata)
-    : path_(path) {
+ResultFile::ResultFile(const std::filesystem::path& path, const Metadata& metadata) : path_(path) {
   std::lock_guard lock(hdf5_mutex());
   file_ = check_id(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
                    "create " + path.string());
@@ -157,17 +156,17 @@ void ResultFile::write_snapshot(double time, long step, const std::vector<Field>
                                 const std::vector<std::pair<std::string, double>>& diagnostics) {
   std::lock_guard lock(hdf5_mutex());
   SnapshotInfo info{snapshot_count(), time, step, {}};
-  Handle group(H5Gcreate2(file_, snapshot_group(info.index).c_str(), H5P_DEFAULT, H5P_DEFAULT,
-                          H5P_DEFAULT),
-               H5Gclose, "snapshot group");
+  Handle group(
+      H5Gcreate2(file_, snapshot_group(info.index).c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      H5Gclose, "snapshot group");
   write_scalar_attribute(group, "time", H5T_NATIVE_DOUBLE, time);
   write_scalar_attribute(group, "step", H5T_NATIVE_LONG, step);
   field_units_.clear();
   for (const auto& field : fields) {
     if (field.values.size() != static_cast<size_t>(nx_) * static_cast<size_t>(ny_))
       throw std::logic_error("field " + field.name + " does not match the mesh");
-    write_dataset(group, field.name,
-                  {static_cast<hsize_t>(ny_), static_cast<hsize_t>(nx_)}, field.values.data());
+    write_dataset(group, field.name, {static_cast<hsize_t>(ny_), static_cast<hsize_t>(nx_)},
+                  field.values.data());
     Handle set(H5Dopen2(group, field.name.c_str(), H5P_DEFAULT), H5Dclose, field.name);
     write_string_attribute(set, "units", field.units);
     info.fields.push_back(field.name);
@@ -208,8 +207,8 @@ void ResultFile::write_xdmf() const {
     for (const auto& name : s.fields)
       x << "    <Attribute Name=\"" << name << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
         << "     <DataItem Dimensions=\"" << ny_ << ' ' << nx_ << "\" NumberType=\"Float\" "
-        << "Precision=\"8\" Format=\"HDF\">" << h5 << ':' << snapshot_group(s.index) << '/'
-        << name << "</DataItem>\n    </Attribute>\n";
+        << "Precision=\"8\" Format=\"HDF\">" << h5 << ':' << snapshot_group(s.index) << '/' << name
+        << "</DataItem>\n    </Attribute>\n";
     x << "   </Grid>\n";
   }
   x << "  </Grid>\n </Domain>\n</Xdmf>\n";
@@ -230,7 +229,8 @@ std::vector<SnapshotInfo> list_snapshots(const std::filesystem::path& path) {
     const auto name = snapshot_group(index);
     if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) break;
     Handle snap(H5Gopen2(file, name.c_str(), H5P_DEFAULT), H5Gclose, name);
-    SnapshotInfo info{index, read_scalar_attribute<double>(snap, "time", H5T_NATIVE_DOUBLE),
+    SnapshotInfo info{index,
+                      read_scalar_attribute<double>(snap, "time", H5T_NATIVE_DOUBLE),
                       read_scalar_attribute<long>(snap, "step", H5T_NATIVE_LONG),
                       {}};
     std::stringstream names(read_string_attribute(snap, "fields"));

@@ -54,7 +54,8 @@ RunOutcome run_loop(Simulation& simulation, io::ResultFile& result, const RunLoo
       observer.on_progress(progress_of(simulation, options, start, dt));
       return RunOutcome::cancelled;
     }
-    const double t_output = std::min(end, static_cast<double>(next_output) * options.output_interval);
+    const double t_output =
+        std::min(end, static_cast<double>(next_output) * options.output_interval);
     dt = simulation.stable_time_step();
     if (!(dt > 0.0) || !std::isfinite(dt))
       throw std::runtime_error("time step " + std::to_string(dt) + " at step " +

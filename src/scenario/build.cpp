@@ -119,8 +119,8 @@ shallow::Config shallow_config(const v1::ShallowModel& model) {
                   boundary(b.y_max())};
   const auto& n = model.numerics();
   c.cfl = n.has_cfl() ? n.cfl() : 0.45;
-  c.limiter = n.limiter() == v1::ShallowNumerics::MC ? shallow::Limiter::mc
-                                                     : shallow::Limiter::minmod;
+  c.limiter =
+      n.limiter() == v1::ShallowNumerics::MC ? shallow::Limiter::mc : shallow::Limiter::minmod;
   c.curvature = n.has_curvature() ? n.curvature() : true;
   c.initial_depth = initial_depth(model, c.grid);
 
@@ -136,7 +136,8 @@ shallow::Config shallow_config(const v1::ShallowModel& model) {
   if (!(h_max > 0))
     throw ScenarioError("shallow.initial_masses", "put no material inside the grid");
   c.dry_depth = n.has_dry_depth() ? n.dry_depth() : 1e-5 * h_max;  // section 4.4 default
-  const double g_z = c.gravity * std::cos(c.surface->inclination(x_at_max, 0.5 * (g.y_min() + g.y_max())));
+  const double g_z =
+      c.gravity * std::cos(c.surface->inclination(x_at_max, 0.5 * (g.y_min() + g.y_max())));
   const double u_ref = std::sqrt(g_z * h_max);
   const double l_ref = x_hi - x_lo + dx;
 

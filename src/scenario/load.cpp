@@ -18,8 +18,8 @@ class TextErrors : public google::protobuf::io::ErrorCollector {
  public:
   void AddError(int line, int column, const std::string& message) override {
     if (text.empty())
-      text = "line " + std::to_string(line + 1) + ", column " + std::to_string(column + 1) +
-             ": " + message;
+      text = "line " + std::to_string(line + 1) + ", column " + std::to_string(column + 1) + ": " +
+             message;
   }
   std::string text;
 };

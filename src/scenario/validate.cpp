@@ -25,9 +25,9 @@ class Checker {
     errors.push_back({field, reason});
   }
   // lo < v < hi (open) or lo <= v (closed_lo) ...; NaN and infinity always fail.
-  void range(const std::string& field, double v, double lo, double hi, bool lo_open,
-             bool hi_open) {
-    const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  void range(const std::string& field, double v, double lo, double hi, bool lo_open, bool hi_open) {
+    const bool ok =
+        std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
     if (!ok)
       fail(field, std::string("must be in ") + (lo_open ? "(" : "[") + number(lo) + ", " +
                       number(hi) + (hi_open ? ")" : "]") + ", got " + number(v));
@@ -37,8 +37,8 @@ class Checker {
   }
   void ordered(const std::string& lo_field, double lo, const std::string& hi_field, double hi) {
     if (!(std::isfinite(lo) && std::isfinite(hi) && hi > lo))
-      fail(hi_field, "must be greater than " + lo_field + " (" + number(lo) + "), got " +
-                         number(hi));
+      fail(hi_field,
+           "must be greater than " + lo_field + " (" + number(lo) + "), got " + number(hi));
   }
   std::vector<FieldError> errors;
 };

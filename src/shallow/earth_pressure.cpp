@@ -59,8 +59,7 @@ EarthPressure::EarthPressure(const EarthPressureConfig& config, double phi_int, 
       throw std::invalid_argument("earth pressure: internal_friction must lie in (0, 90) deg");
     }
     if (phi_bed > phi_int) {
-      throw std::invalid_argument(
-          "earth pressure: bed_friction must not exceed internal_friction");
+      throw std::invalid_argument("earth pressure: bed_friction must not exceed internal_friction");
     }
     k_max_ = k_pass_;
   }
@@ -85,6 +84,11 @@ double EarthPressure::coefficient(double div, double speed) const {
       return k_mid_ - 0.5 * (k_pass_ - k_act_) * std::tanh(div / eps_div_);
   }
   return k_const_;
+}
+
+double EarthPressure::max_divergence_slope() const {
+  // d/d div of k_mid - (k_pass - k_act)/2 tanh(div/eps_div) is largest at div = 0.
+  return mode_ == EarthPressureMode::regularised ? (k_pass_ - k_act_) / (2.0 * eps_div_) : 0.0;
 }
 
 }  // namespace debris::shallow

@@ -14,6 +14,15 @@
 
 namespace debris::test_support {
 
+// An empty folder under the temporary directory, unique to this test process.
+inline std::filesystem::path fresh_dir(const std::string& name) {
+  auto dir =
+      std::filesystem::temp_directory_path() / ("debris_" + name + "_" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
 class DaemonProcess {
  public:
   DaemonProcess(const std::filesystem::path& data, int workers = 1, int threads = 1)
@@ -33,11 +42,16 @@ class DaemonProcess {
       const std::string log = (data_ / "debrisd.log").string();
       freopen(log.c_str(), "a", stderr);
       freopen(log.c_str(), "a", stdout);
-      std::vector<std::string> args = {DEBRISD_PATH,     "--data",
-                                       data_.string(),   "--listen",
-                                       "127.0.0.1:0",    "--workers",
-                                       std::to_string(workers_), "--threads-per-run",
-                                       std::to_string(threads_), "--address-file",
+      std::vector<std::string> args = {DEBRISD_PATH,
+                                       "--data",
+                                       data_.string(),
+                                       "--listen",
+                                       "127.0.0.1:0",
+                                       "--workers",
+                                       std::to_string(workers_),
+                                       "--threads-per-run",
+                                       std::to_string(threads_),
+                                       "--address-file",
                                        address_file.string()};
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());
@@ -52,7 +66,8 @@ class DaemonProcess {
       int status = 0;
       if (waitpid(pid_, &status, WNOHANG) == pid_) {
         pid_ = -1;
-        throw std::runtime_error("debrisd exited at start; see " + (data_ / "debrisd.log").string());
+        throw std::runtime_error("debrisd exited at start; see " +
+                                 (data_ / "debrisd.log").string());
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }

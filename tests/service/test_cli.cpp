@@ -21,21 +21,12 @@ struct Result {
 // Runs the CLI with `args`; stdout and stderr together.
 Result cli(const std::string& args, const std::filesystem::path& dir) {
   const auto out = dir / "cli.out";
-  const int status =
-      std::system((std::string(DEBRIS_CLI_PATH) + " " + args + " > " + out.string() + " 2>&1")
-                      .c_str());
+  const int status = std::system(
+      (std::string(DEBRIS_CLI_PATH) + " " + args + " > " + out.string() + " 2>&1").c_str());
   std::ifstream in(out);
   std::stringstream text;
   text << in.rdbuf();
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text.str()};
-}
-
-std::filesystem::path fresh_dir(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() /
-             ("debris_cli_" + name + "_" + std::to_string(getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
 }
 
 // A small copy of the example flume, written to dir/small.json.
@@ -55,7 +46,7 @@ std::string small_scenario(const std::filesystem::path& dir, double bed_friction
 }  // namespace
 
 TEST(Cli, ValidateAndLocalRun) {
-  const auto dir = fresh_dir("local");
+  const auto dir = test_support::fresh_dir("cli_local");
   const auto good = small_scenario(dir), bad = small_scenario(dir, 95);
   EXPECT_EQ(cli("validate " + good, dir).code, 0);
   const auto invalid = cli("validate " + bad, dir);
@@ -70,7 +61,7 @@ TEST(Cli, ValidateAndLocalRun) {
 }
 
 TEST(Cli, ExitCodesAgainstADaemon) {
-  const auto dir = fresh_dir("remote");
+  const auto dir = test_support::fresh_dir("cli_remote");
   EXPECT_EQ(cli("--server 127.0.0.1:1 list", dir).code, 5) << "cannot connect";
   test_support::DaemonProcess daemon(dir / "data");
   const std::string server = "--server " + daemon.address() + " ";

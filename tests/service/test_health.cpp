@@ -8,8 +8,8 @@
 #include "daemon_process.hpp"
 
 TEST(Service, HealthServiceAnswersServing) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("debris_health_" + std::to_string(getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("debris_health_" + std::to_string(getpid()));
   debris::test_support::DaemonProcess daemon(dir);
   grpc::GenericStub stub(grpc::CreateChannel(daemon.address(), grpc::InsecureChannelCredentials()));
   // grpc.health.v1.HealthCheckRequest{service: ""} is the empty message.
@@ -18,8 +18,8 @@ TEST(Service, HealthServiceAnswersServing) {
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
   std::promise<grpc::Status> done;
-  stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request,
-                 &response, [&](grpc::Status s) { done.set_value(s); });
+  stub.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request, &response,
+                 [&](grpc::Status s) { done.set_value(s); });
   const auto status = done.get_future().get();
   ASSERT_TRUE(status.ok()) << status.error_message();
   std::vector<grpc::Slice> slices;

@@ -16,14 +16,6 @@ using namespace std::chrono_literals;
 
 namespace {
 
-std::filesystem::path fresh_dir(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() / ("debris_service_" + name + "_" +
-                                                       std::to_string(getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
 // The example flume at a chosen resolution and end time.
 v1::Scenario flume(int cells_x, int cells_y, double end_time) {
   auto s = scenario::load_scenario_file(std::filesystem::path(DEBRIS_SOURCE_DIR) /
@@ -42,8 +34,7 @@ v1::Run wait_final(client::Client& c, const std::string& id, std::chrono::second
   const auto deadline = std::chrono::steady_clock::now() + limit;
   while (std::chrono::steady_clock::now() < deadline) {
     auto run = c.get(id);
-    if (run.state() == v1::SUCCEEDED || run.state() == v1::FAILED ||
-        run.state() == v1::CANCELLED)
+    if (run.state() == v1::SUCCEEDED || run.state() == v1::FAILED || run.state() == v1::CANCELLED)
       return run;
     std::this_thread::sleep_for(50ms);
   }
@@ -52,9 +43,8 @@ v1::Run wait_final(client::Client& c, const std::string& id, std::chrono::second
 
 // Blocks until the run reports progress beyond step 0.
 void wait_running(client::Client& c, const std::string& id) {
-  c.watch(id, 0, [](const v1::RunEvent& e) {
-    return !(e.has_progress() && e.progress().step() > 0);
-  });
+  c.watch(id, 0,
+          [](const v1::RunEvent& e) { return !(e.has_progress() && e.progress().step() > 0); });
 }
 
 grpc::StatusCode code_of(const std::function<void()>& call) {
@@ -69,7 +59,7 @@ grpc::StatusCode code_of(const std::function<void()>& call) {
 }  // namespace
 
 TEST(Service, SubmitWatchFetchMatchesLocalRun) {
-  const auto dir = fresh_dir("submit");
+  const auto dir = test_support::fresh_dir("service_submit");
   test_support::DaemonProcess daemon(dir / "data");
   client::Client c(daemon.address());
   const auto scenario = small();
@@ -129,7 +119,7 @@ TEST(Service, SubmitWatchFetchMatchesLocalRun) {
 }
 
 TEST(Service, InvalidScenarioIsRejectedAndNothingQueued) {
-  const auto dir = fresh_dir("invalid");
+  const auto dir = test_support::fresh_dir("service_invalid");
   test_support::DaemonProcess daemon(dir / "data");
   client::Client c(daemon.address());
   auto bad = small();
@@ -153,7 +143,7 @@ TEST(Service, InvalidScenarioIsRejectedAndNothingQueued) {
 }
 
 TEST(Service, CancelRunningRunKeepsPartialResults) {
-  const auto dir = fresh_dir("cancel");
+  const auto dir = test_support::fresh_dir("service_cancel");
   test_support::DaemonProcess daemon(dir / "data");
   client::Client c(daemon.address());
   const auto run = c.submit(slow());
@@ -172,7 +162,7 @@ TEST(Service, CancelRunningRunKeepsPartialResults) {
 }
 
 TEST(Service, QueuedRunsSurviveARestart) {
-  const auto dir = fresh_dir("restart");
+  const auto dir = test_support::fresh_dir("service_restart");
   auto daemon = std::make_unique<test_support::DaemonProcess>(dir / "data");
   std::vector<std::string> ids;
   {
@@ -197,7 +187,7 @@ TEST(Service, QueuedRunsSurviveARestart) {
 }
 
 TEST(Service, KilledDaemonRerunsTheInterruptedRun) {
-  const auto dir = fresh_dir("kill9");
+  const auto dir = test_support::fresh_dir("service_kill9");
   auto daemon = std::make_unique<test_support::DaemonProcess>(dir / "data");
   std::string id;
   long seq_before = 0;
@@ -227,7 +217,7 @@ TEST(Service, KilledDaemonRerunsTheInterruptedRun) {
 }
 
 TEST(Service, TwoWatchersSeeTheSameEventsAndADisconnectDisturbsNothing) {
-  const auto dir = fresh_dir("watchers");
+  const auto dir = test_support::fresh_dir("service_watchers");
   test_support::DaemonProcess daemon(dir / "data");
   client::Client c(daemon.address());
   const auto run = c.submit(flume(216, 36, 1.0));
@@ -255,8 +245,10 @@ TEST(Service, TwoWatchersSeeTheSameEventsAndADisconnectDisturbsNothing) {
   std::vector<std::string> rest;
   bool opened_with_current = false;
   c.watch(run.id(), 4, [&](const v1::RunEvent& e) {
-    if (e.seq() == 0) opened_with_current = e.has_current();
-    else rest.push_back(e.SerializeAsString());
+    if (e.seq() == 0)
+      opened_with_current = e.has_current();
+    else
+      rest.push_back(e.SerializeAsString());
     return true;
   });
   EXPECT_TRUE(opened_with_current);
@@ -265,7 +257,7 @@ TEST(Service, TwoWatchersSeeTheSameEventsAndADisconnectDisturbsNothing) {
 }
 
 TEST(Service, ErrorsListingAndDeletion) {
-  const auto dir = fresh_dir("errors");
+  const auto dir = test_support::fresh_dir("service_errors");
   test_support::DaemonProcess daemon(dir / "data", 1, 1);
   client::Client c(daemon.address());
   EXPECT_EQ(code_of([&] { c.get("nope"); }), grpc::StatusCode::NOT_FOUND);

@@ -73,14 +73,19 @@ TEST(Hllc, DryBed) {
   EXPECT_EQ(zero.h, 0.0);
   EXPECT_EQ(zero.hu, 0.0);
   EXPECT_EQ(zero.hv, 0.0);
-  // Wet at rest against dry: mass moves into the dry side, S_R = u_L + 2 c_L.
+  // Wet at rest against dry: no mass flux until the pressure has set it moving.
   const FaceState wet{1.0, 0.0, 0.0, 1.0};
-  const Flux f = hllc_flux_x(wet, dry, p);
+  const Flux rest = hllc_flux_x(wet, dry, p);
+  EXPECT_EQ(rest.h, 0.0);
+  EXPECT_GT(rest.hu, 0.0);
+  // Moving wet against dry: S_L = u - c, S_R = u + 2 c, so F_h = h (u + 2 c) / 3.
+  const FaceState moving{1.0, 0.5, 0.0, 1.0};
+  const Flux f = hllc_flux_x(moving, dry, p);
   const double c = std::sqrt(p.g_z);
-  EXPECT_NEAR(f.h, 2.0 / 3.0 * c, 1e-14);  // S_L = -c, S_R = 2c: -S_L S_R h / (3c)
+  EXPECT_NEAR(f.h, (0.5 + 2.0 * c) / 3.0, 1e-14);
   EXPECT_GT(f.hu, 0.0);
-  // Mirror image: dry left of a wet state.
-  const Flux g = hllc_flux_x(dry, wet, p);
+  // Mirror image: dry left of the mirrored state.
+  const Flux g = hllc_flux_x(dry, FaceState{1.0, -0.5, 0.0, 1.0}, p);
   EXPECT_NEAR(g.h, -f.h, 1e-14);
   EXPECT_NEAR(g.hu, f.hu, 1e-14);
   // Supersonic flow into a dry bed is pure upwind F_L.

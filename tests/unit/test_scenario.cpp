@@ -1,6 +1,7 @@
 // Scenario files: parsing through the proto, validation messages that name the field.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 

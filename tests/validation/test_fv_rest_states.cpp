@@ -61,10 +61,9 @@ TEST(FvRestStates, StayExactlyAtRestForEveryKMode) {
                   int(mode), s.step_count(), max_m, dh);
       EXPECT_EQ(max_m, 0.0);  // section 7.4: u = 0 exactly
       EXPECT_LE(std::abs(s.volume() - v0) / v0, 1e-12);
-      // Uniform layers: every face sees the same state, h does not change at all. Piles: the
-      // HLL diffusion of h at rest moves mass between cells while m stays 0 (measured: up to
-      // 0.22 h0 at the pile top over 1 s on 40 x 40 cells); bounded at 0.3 h0, see the report.
-      EXPECT_LE(dh, rc.flat ? 0.0 : 0.3 * rc.h0);
+      // A state at rest stays exactly as it is: static faces carry no mass flux, so h does not
+      // change at all, for the uniform layers and for the friction-held piles alike.
+      EXPECT_EQ(dh, 0.0);
     }
   }
 }

@@ -27,6 +27,10 @@ class EarthPressure {
   static constexpr double dry_value = 1.0;
   // Largest k the model can produce at a wet node, for the time step (section 4.3 / 5).
   double k_max() const { return k_max_; }
+  // Largest |dk/d div| (s): (k_pass - k_act) / (2 eps_div) for the regularised form, else 0.
+  // k then depends smoothly on velocity gradients, which acts as a viscosity in the momentum
+  // equations and limits an explicit time step (see FiniteVolumeSolver::stable_time_step).
+  double max_divergence_slope() const;
 
   double active() const { return k_act_; }
   double passive() const { return k_pass_; }

@@ -64,7 +64,11 @@ Flux riemann_x(const FaceState& left, const FaceState& right, const FaceParams& 
   const Flux f_r = side_flux(r, p);
   if (s.right <= 0) return f_r;
   Flux f;
-  f.h = hll_component(f_l.h, f_r.h, l.h, r.h, s);
+  // Between two static states the mass flux is zero: HLL's diffusion S_L S_R (h_R - h_L) would
+  // otherwise make friction-held deposits creep; a state that yields gains momentum from the
+  // pressure flux and moves from the next stage on (physics/depth-integrated.md 7.4).
+  const bool at_rest = l.u == 0 && r.u == 0 && l.v == 0 && r.v == 0;
+  f.h = at_rest ? 0.0 : hll_component(f_l.h, f_r.h, l.h, r.h, s);
   f.hu = hll_component(f_l.hu, f_r.hu, l.h * l.u, r.h * r.u, s);
   if constexpr (T == Transverse::contact) {
     // beta F_h^HLL v_upwind keeps F(q, q) = F(q) for beta != 1 (section 5).

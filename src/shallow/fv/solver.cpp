@@ -117,7 +117,8 @@ FiniteVolumeSolver::FiniteVolumeSolver(const Config& config)
   g_z_xface_.resize(nxf);
   for (int j = 0; j < ny_; ++j) {
     for (int i = 0; i <= nx_; ++i) {
-      g_z_xface_[j * (nx_ + 1) + i] = g * std::cos(surface.inclination(x_min_ + i * dx_, cell_y(j)));
+      g_z_xface_[j * (nx_ + 1) + i] =
+          g * std::cos(surface.inclination(x_min_ + i * dx_, cell_y(j)));
     }
   }
   g_z_yface_.resize(nyf);
@@ -248,8 +249,8 @@ void FiniteVolumeSolver::compute_slopes_and_k(const Conserved& q) {
 
 // ---- fluxes -------------------------------------------------------------------------------
 
-void FiniteVolumeSolver::face_flux(const Side& lo, const Side& hi, double g_z, Axis axis,
-                                   bool wall, bool no_slip, FaceFluxes& out, int f) const {
+void FiniteVolumeSolver::face_flux(const Side& lo, const Side& hi, double g_z, Axis axis, bool wall,
+                                   bool no_slip, FaceFluxes& out, int f) const {
   // Hydrostatic reconstruction h* = max(0, h + b - max(b_L, b_R)) (Audusse et al. 2004, eq. 2.6).
   const double b_star = std::max(lo.b, hi.b);
   const double h_lo = std::max(0.0, lo.h + lo.b - b_star);
@@ -370,8 +371,8 @@ void FiniteVolumeSolver::update_cells(const Conserved& from, Conserved& to, doub
         dhv += bed_source(from, slope_y_, c, inv_dy);
       }
       // Pi = dt tan(delta) N_b(q_s) from the sub-step's starting state (section 3).
-      const double impulse = friction_impulse(
-          dt, tan_delta_, basal_normal_stress(h_s, u_[c], g_z_[c], kappa_[c]));
+      const double impulse =
+          friction_impulse(dt, tan_delta_, basal_normal_stress(h_s, u_[c], g_z_[c], kappa_[c]));
       double h = 0;
       Momentum m;
       if constexpr (S == Stage::first) {
@@ -386,10 +387,10 @@ void FiniteVolumeSolver::update_cells(const Conserved& from, Conserved& to, doub
         // Heun: q^{n+1} = q^n + dt/2 (L(q^n) + L(q1)), friction as one limited update from q^n
         // with the mean impulse (equals the stage-wise form unless the cell stops this step).
         h = to.h[c] + 0.5 * dt * (rate_h_[c] + dh);
-        m = coulomb_limited(h,
-                            {to.hu[c] + 0.5 * dt * (rate_hu_[c] + dhu),
-                             to.hv[c] + 0.5 * dt * (rate_hv_[c] + dhv)},
-                            0.5 * (impulse_[c] + impulse), h_dry_);
+        m = coulomb_limited(
+            h,
+            {to.hu[c] + 0.5 * dt * (rate_hu_[c] + dhu), to.hv[c] + 0.5 * dt * (rate_hv_[c] + dhv)},
+            0.5 * (impulse_[c] + impulse), h_dry_);
       }
       to.h[c] = h;
       to.hu[c] = m.hu;  // zero where h < h_dry (section 4.4)
@@ -427,29 +428,37 @@ void FiniteVolumeSolver::advance(double dt) {
 
 double FiniteVolumeSolver::stable_time_step() const {
   // dt = C / max over wet cells (lambda_x/dx + lambda_y/dy), k = k_max (section 5).
+  // A k(div) that varies smoothly with the velocity divergence adds the viscosity
+  // nu = g_z h |dk/d div| / 2 to the momentum equations (linearise d_x(1/2 k g_z h^2) in
+  // d_x u; derived); its explicit limit is dt <= 1 / (2 nu (1/dx^2 + 1/dy^2)).
   const double k = earth_pressure_.k_max();
+  const double half_slope = 0.5 * earth_pressure_.max_divergence_slope();
+  const double inverse_spacing2 = 1.0 / (dx_ * dx_) + (ny_ > 1 ? 1.0 / (dy_ * dy_) : 0.0);
   const int n = nx_ * ny_;
-  double rate = 0;
-#pragma omp parallel for schedule(static) reduction(max : rate)
+  double rate = 0, viscous_rate = 0;
+#pragma omp parallel for schedule(static) reduction(max : rate, viscous_rate)
   for (int c = 0; c < n; ++c) {
     const double h = state_.h[c];
     if (!(h >= h_dry_) || h <= 0) continue;
     const double u = state_.hu[c] / h, v = state_.hv[c] / h;
     rate = std::max(rate, lambda_max(u, h, beta_, k, g_z_[c]) / dx_ +
                               lambda_max(v, h, beta_, k, g_z_[c]) / dy_);
+    viscous_rate = std::max(viscous_rate, 2.0 * g_z_[c] * h * half_slope * inverse_spacing2);
   }
   if (rate == 0) return std::numeric_limits<double>::infinity();  // all dry: no limit
-  return config_.cfl / rate;
+  const double dt = config_.cfl / rate;
+  return viscous_rate > 0 ? std::min(dt, 1.0 / viscous_rate) : dt;
 }
 
 // ---- output -------------------------------------------------------------------------------
 
 double FiniteVolumeSolver::volume() const {
-  return row_sum(ny_, [&](int j) {
-           double s = 0;
-           for (int i = 0; i < nx_; ++i) s += state_.h[cell(i, j)];
-           return s;
-         }) *
+  return row_sum(ny_,
+                 [&](int j) {
+                   double s = 0;
+                   for (int i = 0; i < nx_; ++i) s += state_.h[cell(i, j)];
+                   return s;
+                 }) *
          dx_ * dy_;
 }
 
