@@ -9,7 +9,10 @@
 namespace debris::io {
 
 std::mutex& hdf5_mutex() {
+  // HDF5's own error printing is off: every failure is reported by an exception instead.
+  static const bool quiet = H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr) >= 0;
   static std::mutex m;
+  (void)quiet;
   return m;
 }
 

@@ -1,5 +1,6 @@
 #include "debris/runtime/run_loop.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -36,46 +37,64 @@ void write_snapshot(Simulation& simulation, io::ResultFile& result, RunObserver&
 
 }  // namespace
 
+RunLoopOptions loop_options(const v1::Scenario& scenario) {
+  return {scenario.end_time(),
+          scenario.output_interval(),
+          {scenario.output_times().begin(), scenario.output_times().end()}};
+}
+
+std::vector<double> output_schedule(const RunLoopOptions& options) {
+  std::vector<double> times(options.output_times.begin(), options.output_times.end());
+  const auto count = static_cast<long>(std::ceil(options.end_time / options.output_interval));
+  for (long k = 1; k <= count; ++k)
+    times.push_back(std::min(options.end_time, static_cast<double>(k) * options.output_interval));
+  std::sort(times.begin(), times.end());
+  // Times within this of each other are one output (round-off in t += dt).
+  const double tolerance = 1e-9 * options.output_interval;
+  std::vector<double> unique;
+  for (double t : times)
+    if (t > tolerance && t <= options.end_time + tolerance &&
+        (unique.empty() || t - unique.back() > tolerance))
+      unique.push_back(t);
+  return unique;
+}
+
 RunOutcome run_loop(Simulation& simulation, io::ResultFile& result, const RunLoopOptions& options,
                     RunObserver& observer, std::stop_token stop) {
   const auto start = Clock::now();
-  const double end = options.end_time;
-  // Times within this of an output time count as that time (round-off in t += dt).
+  const auto schedule = output_schedule(options);
   const double tolerance = 1e-9 * options.output_interval;
   result.write_mesh(simulation.mesh());
   write_snapshot(simulation, result, observer);
   observer.on_progress(progress_of(simulation, options, start, 0.0));
-  long next_output = 1;
   auto last_report = Clock::now();
   double dt = 0.0;
-  while (simulation.time() < end - tolerance) {
-    if (stop.stop_requested()) {
-      write_snapshot(simulation, result, observer);
-      observer.on_progress(progress_of(simulation, options, start, dt));
-      return RunOutcome::cancelled;
+  for (const double t_output : schedule) {
+    while (simulation.time() < t_output - tolerance) {
+      if (stop.stop_requested()) {
+        write_snapshot(simulation, result, observer);
+        observer.on_progress(progress_of(simulation, options, start, dt));
+        return RunOutcome::cancelled;
+      }
+      dt = simulation.stable_time_step();
+      if (!(dt > 0.0) || std::isnan(dt))
+        throw std::runtime_error("time step " + std::to_string(dt) + " at step " +
+                                 std::to_string(simulation.step_count()) + " is not positive");
+      dt = std::min(dt, t_output - simulation.time());
+      simulation.advance(dt);
+      if (!simulation.state_is_finite())
+        throw std::runtime_error("the state became non-finite at step " +
+                                 std::to_string(simulation.step_count()) +
+                                 ", t = " + std::to_string(simulation.time()) + " s");
+      if (std::chrono::duration<double>(Clock::now() - last_report).count() >=
+          options.progress_interval_s) {
+        observer.on_progress(progress_of(simulation, options, start, dt));
+        last_report = Clock::now();
+      }
     }
-    const double t_output =
-        std::min(end, static_cast<double>(next_output) * options.output_interval);
-    dt = simulation.stable_time_step();
-    if (!(dt > 0.0) || !std::isfinite(dt))
-      throw std::runtime_error("time step " + std::to_string(dt) + " at step " +
-                               std::to_string(simulation.step_count()) + " is not positive");
-    dt = std::min(dt, t_output - simulation.time());
-    simulation.advance(dt);
-    if (!simulation.state_is_finite())
-      throw std::runtime_error("the state became non-finite at step " +
-                               std::to_string(simulation.step_count()) +
-                               ", t = " + std::to_string(simulation.time()) + " s");
-    const bool at_output = simulation.time() >= t_output - tolerance;
-    if (at_output) {
-      write_snapshot(simulation, result, observer);
-      ++next_output;
-    }
-    if (at_output || std::chrono::duration<double>(Clock::now() - last_report).count() >=
-                         options.progress_interval_s) {
-      observer.on_progress(progress_of(simulation, options, start, dt));
-      last_report = Clock::now();
-    }
+    write_snapshot(simulation, result, observer);
+    observer.on_progress(progress_of(simulation, options, start, dt));
+    last_report = Clock::now();
   }
   return RunOutcome::completed;
 }
@@ -92,8 +111,7 @@ RunOutcome run_scenario(const v1::Scenario& scenario, const std::filesystem::pat
   auto simulation = scenario::build_simulation(scenario);
   observer.on_log(LogLevel::info, "built " + simulation->summary());
   io::ResultFile result(directory / "result.h5", {run_id, simulation->summary(), json});
-  const RunLoopOptions options{scenario.end_time(), scenario.output_interval()};
-  return run_loop(*simulation, result, options, observer, stop);
+  return run_loop(*simulation, result, loop_options(scenario), observer, stop);
 }
 
 }  // namespace debris::runtime

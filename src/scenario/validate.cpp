@@ -176,6 +176,11 @@ std::vector<FieldError> validate_scenario(const v1::Scenario& s) {
       s.end_time() / s.output_interval() > max_snapshots)
     c.fail("output_interval", "gives more than " + number(max_snapshots) +
                                   " snapshots for end_time " + number(s.end_time()));
+  if (s.output_times_size() > max_snapshots)
+    c.fail("output_times", "more than " + number(max_snapshots) + " times");
+  for (int i = 0; i < s.output_times_size(); ++i)
+    c.range("output_times[" + std::to_string(i) + "]", s.output_times(i), 0, s.end_time(), true,
+            false);
   if (!s.has_shallow()) {
     c.fail("model", "a model is required: shallow (depth-integrated)");
     return c.errors;

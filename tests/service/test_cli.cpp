@@ -34,6 +34,7 @@ std::string small_scenario(const std::filesystem::path& dir, double bed_friction
   auto s = scenario::load_scenario_file(std::filesystem::path(DEBRIS_SOURCE_DIR) /
                                         "examples/flume.json");
   s.set_end_time(0.3);
+  s.clear_output_times();
   s.set_output_interval(0.1);
   s.mutable_shallow()->mutable_grid()->set_cells_x(108);
   s.mutable_shallow()->mutable_grid()->set_cells_y(4);

@@ -21,6 +21,7 @@ v1::Scenario flume(int cells_x, int cells_y, double end_time) {
   auto s = scenario::load_scenario_file(std::filesystem::path(DEBRIS_SOURCE_DIR) /
                                         "examples/flume.json");
   s.set_end_time(end_time);
+  s.clear_output_times();
   s.set_output_interval(end_time / 5);
   s.mutable_shallow()->mutable_grid()->set_cells_x(cells_x);
   s.mutable_shallow()->mutable_grid()->set_cells_y(cells_y);

@@ -44,8 +44,7 @@ void run_example(const std::string& name) {
   const double v0 = recorder.first.at("mass");
   const double v1 = recorder.last.at("mass") + recorder.last.at("outflow");
   EXPECT_LE(std::abs(v1 - v0), 1e-12 * v0) << name << ": volume " << v0 << " -> " << v1;
-  const auto expected =
-      1 + static_cast<size_t>(std::ceil(scenario.end_time() / scenario.output_interval() - 1e-9));
+  const auto expected = 1 + runtime::output_schedule(runtime::loop_options(scenario)).size();
   EXPECT_EQ(io::list_snapshots(dir / "result.h5").size(), expected);
   EXPECT_TRUE(std::filesystem::exists(dir / "result.xdmf"));
   std::filesystem::remove_all(dir);

@@ -46,8 +46,16 @@ enum class RunOutcome { completed, cancelled };
 struct RunLoopOptions {
   double end_time = 0.0;
   double output_interval = 0.0;
+  std::vector<double> output_times;  // further snapshot times, besides the interval
   double progress_interval_s = 0.25;  // wall seconds between progress reports
 };
+
+// End time and output cadence of a scenario.
+RunLoopOptions loop_options(const v1::Scenario& scenario);
+
+// The snapshot times after t = 0, sorted and merged: every output_interval, the listed
+// output_times, and end_time.
+std::vector<double> output_schedule(const RunLoopOptions& options);
 
 // Throws std::runtime_error when the state stops being finite.
 RunOutcome run_loop(Simulation& simulation, io::ResultFile& result, const RunLoopOptions& options,
