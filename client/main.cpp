@@ -80,7 +80,8 @@ int watch(client::Client& c, const std::string& id, const Options& o) {
   // A broken stream (daemon restart) is resumed from the last event seen, a few times.
   for (int attempt = 0;; ++attempt) {
     try {
-      after = c.watch(id, after, [&](const v1::RunEvent& e) {
+      c.watch(id, after, [&](const v1::RunEvent& e) {
+        if (e.seq() > 0) after = e.seq();
         if (o.json) {
           std::cout << json_of(e) << std::endl;
         } else if (e.has_progress()) {
