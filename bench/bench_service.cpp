@@ -27,6 +27,7 @@ void BM_SubmitToFirstProgress(benchmark::State& state) {
   debris::client::Client c(daemon().address());
   auto scenario = example();
   scenario.set_end_time(0.01);
+  scenario.clear_output_times();
   scenario.set_output_interval(0.01);
   for (auto _ : state) {
     const auto start = Clock::now();
