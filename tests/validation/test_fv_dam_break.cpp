@@ -106,27 +106,8 @@ shallow::Config cylinder_config(int n, shallow::EarthPressureMode mode) {
   return c;
 }
 
-TEST(FvDamBreak2D, PositiveFiniteAndMassConservingForEveryKMode) {
-  for (auto mode : {shallow::EarthPressureMode::constant, shallow::EarthPressureMode::active_passive,
-                    shallow::EarthPressureMode::regularised}) {
-    SCOPED_TRACE(static_cast<int>(mode));
-    shallow::fv::FiniteVolumeSolver s(cylinder_config(40, mode));
-    const double v0 = s.volume();
-    double min_h = 0;
-    bool finite = true;
-    run_to(s, 0.3, [&] {
-      for (double h : s.depth()) min_h = std::min(min_h, h);
-      finite = finite && s.state_is_finite();
-    });
-    EXPECT_TRUE(finite);
-    EXPECT_GE(min_h, 0.0);                              // h >= 0 after every step
-    EXPECT_LE(std::abs(s.volume() - v0) / v0, 1e-12);  // walls: round-off only
-  }
-}
-
-TEST(FvDamBreak2D, CylinderCollapseKeepsItsSymmetry) {
-  // Constant k: with the switching modes, k(div) amplifies round-off asymmetry (see report).
-  shallow::fv::FiniteVolumeSolver s(cylinder_config(50, shallow::EarthPressureMode::constant));
+// Runs to t = 0.3 s, checking h >= 0 and finiteness after every step and volume at the end.
+void collapse_stays_positive_and_conservative(shallow::fv::FiniteVolumeSolver& s) {
   const double v0 = s.volume();
   double min_h = 0;
   bool finite = true;
@@ -135,8 +116,23 @@ TEST(FvDamBreak2D, CylinderCollapseKeepsItsSymmetry) {
     finite = finite && s.state_is_finite();
   });
   EXPECT_TRUE(finite);
-  EXPECT_GE(min_h, 0.0);
+  EXPECT_GE(min_h, 0.0);                              // h >= 0 after every step
   EXPECT_LE(std::abs(s.volume() - v0) / v0, 1e-12);  // walls: round-off only
+}
+
+TEST(FvDamBreak2D, PositiveFiniteAndMassConservingForEveryKMode) {
+  for (auto mode : {shallow::EarthPressureMode::constant, shallow::EarthPressureMode::active_passive,
+                    shallow::EarthPressureMode::regularised}) {
+    SCOPED_TRACE(static_cast<int>(mode));
+    shallow::fv::FiniteVolumeSolver s(cylinder_config(40, mode));
+    collapse_stays_positive_and_conservative(s);
+  }
+}
+
+TEST(FvDamBreak2D, CylinderCollapseKeepsItsSymmetry) {
+  // Constant k: with the switching modes, k(div) amplifies round-off asymmetry (see report).
+  shallow::fv::FiniteVolumeSolver s(cylinder_config(50, shallow::EarthPressureMode::constant));
+  collapse_stays_positive_and_conservative(s);
   // x <-> y and quadrant symmetry of the data; x and y fluxes are summed in a different order,
   // so the mirror images agree to round-off (1e-12 m on 5 cm), not bitwise.
   const int n = s.cells_x();
