@@ -10,3 +10,7 @@ target_compile_definitions(bench_service PRIVATE DEBRIS_SOURCE_DIR="${CMAKE_SOUR
                                                  DEBRISD_PATH="$<TARGET_FILE:debrisd>")
 target_link_libraries(bench_service PRIVATE debris_client benchmark::benchmark)
 add_dependencies(bench_service debrisd)
+
+add_executable(bench_smpm bench_smpm.cpp)
+target_compile_options(bench_smpm PRIVATE ${DEBRIS_WARNINGS})
+target_link_libraries(bench_smpm PRIVATE debris benchmark::benchmark)

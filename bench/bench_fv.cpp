@@ -23,13 +23,7 @@ shallow::Config flume_dam_break(int nx, int ny) {
   c.earth_pressure.mode = shallow::EarthPressureMode::regularised;
   c.earth_pressure.divergence_scale = 0.086;
   c.dry_depth = 4.2e-7;
-  c.initial_depth.resize(static_cast<std::size_t>(nx) * ny);
-  for (int j = 0; j < ny; ++j) {
-    for (int i = 0; i < nx; ++i) {
-      const double x = (i + 0.5) * 1.08 / nx;
-      c.initial_depth[j * nx + i] = x < 0.3 ? 0.04 : 0.01;  // wet everywhere
-    }
-  }
+  c.initial_depth = [](double x, double) { return x < 0.3 ? 0.04 : 0.01; };  // wet everywhere
   return c;
 }
 

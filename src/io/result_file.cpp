@@ -142,16 +142,28 @@ ResultFile::~ResultFile() {
   if (file_ >= 0) H5Fclose(file_);
 }
 
-void ResultFile::write_mesh(const StructuredMesh& mesh) {
+void ResultFile::write_mesh(const Mesh& mesh) {
   std::lock_guard lock(hdf5_mutex());
-  nx_ = mesh.nx;
-  ny_ = mesh.ny;
+  node_count_ = mesh.node_count();
+  quad_count_ = mesh.quad_count();
+  centring_ = mesh.centring;
+  field_shape_ = mesh.field_shape;
   Handle group(H5Gcreate2(file_, "/mesh", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
                "group /mesh");
-  const auto nx = static_cast<hsize_t>(mesh.nx), ny = static_cast<hsize_t>(mesh.ny);
-  write_dataset(group, "nodes", {ny + 1, nx + 1, 3}, mesh.nodes.data());
-  write_dataset(group, "x_centres", {nx}, mesh.x_centres.data());
-  write_dataset(group, "y_centres", {ny}, mesh.y_centres.data());
+  write_string_attribute(group, "centring", centring_ == Centring::cell ? "cell" : "node");
+  write_dataset(group, "nodes", {static_cast<hsize_t>(node_count_), 3}, mesh.nodes.data());
+  {
+    const hsize_t dims[2] = {static_cast<hsize_t>(quad_count_), 4};
+    Handle space(H5Screate_simple(2, dims, nullptr), H5Sclose, "dataspace quads");
+    Handle set(
+        H5Dcreate2(group, "quads", H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+        H5Dclose, "create quads");
+    check(H5Dwrite(set, H5T_NATIVE_LONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, mesh.quads.data()),
+          "quads");
+  }
+  const std::vector<hsize_t> shape(field_shape_.begin(), field_shape_.end());
+  write_dataset(group, "x", shape, mesh.x.data());
+  write_dataset(group, "y", shape, mesh.y.data());
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
 }
 
@@ -166,9 +178,11 @@ void ResultFile::write_snapshot(double time, long step, const std::vector<Field>
   write_scalar_attribute(group, "step", H5T_NATIVE_LONG, step);
   field_units_.clear();
   for (const auto& field : fields) {
-    if (field.values.size() != static_cast<size_t>(nx_) * static_cast<size_t>(ny_))
+    long values = 1;
+    for (long n : field_shape_) values *= n;
+    if (static_cast<long>(field.values.size()) != values)
       throw std::logic_error("field " + field.name + " does not match the mesh");
-    write_dataset(group, field.name, {static_cast<hsize_t>(ny_), static_cast<hsize_t>(nx_)},
+    write_dataset(group, field.name, {field_shape_.begin(), field_shape_.end()},
                   field.values.data());
     Handle set(H5Dopen2(group, field.name.c_str(), H5P_DEFAULT), H5Dclose, field.name);
     write_string_attribute(set, "units", field.units);
@@ -198,18 +212,23 @@ void ResultFile::write_xdmf() const {
   x.precision(17);
   x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
     << "  <Grid Name=\"run\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  std::string shape;
+  for (long n : field_shape_) shape += (shape.empty() ? "" : " ") + std::to_string(n);
+  const char* center = centring_ == Centring::cell ? "Cell" : "Node";
   for (const auto& s : snapshots_) {
     x << "   <Grid Name=\"snapshot " << s.index << "\" GridType=\"Uniform\">\n"
       << "    <Time Value=\"" << s.time << "\"/>\n"
-      << "    <Topology TopologyType=\"2DSMesh\" Dimensions=\"" << ny_ + 1 << ' ' << nx_ + 1
-      << "\"/>\n"
+      << "    <Topology TopologyType=\"Quadrilateral\" NumberOfElements=\"" << quad_count_
+      << "\">\n     <DataItem Dimensions=\"" << quad_count_
+      << " 4\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << h5
+      << ":/mesh/quads</DataItem>\n    </Topology>\n"
       << "    <Geometry GeometryType=\"XYZ\">\n"
-      << "     <DataItem Dimensions=\"" << (ny_ + 1) * (nx_ + 1) << " 3\" NumberType=\"Float\" "
+      << "     <DataItem Dimensions=\"" << node_count_ << " 3\" NumberType=\"Float\" "
       << "Precision=\"8\" Format=\"HDF\">" << h5 << ":/mesh/nodes</DataItem>\n"
       << "    </Geometry>\n";
     for (const auto& name : s.fields)
-      x << "    <Attribute Name=\"" << name << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
-        << "     <DataItem Dimensions=\"" << ny_ << ' ' << nx_ << "\" NumberType=\"Float\" "
+      x << "    <Attribute Name=\"" << name << "\" AttributeType=\"Scalar\" Center=\"" << center
+        << "\">\n     <DataItem Dimensions=\"" << shape << "\" NumberType=\"Float\" "
         << "Precision=\"8\" Format=\"HDF\">" << h5 << ':' << snapshot_group(s.index) << '/' << name
         << "</DataItem>\n    </Attribute>\n";
     x << "   </Grid>\n";
@@ -255,10 +274,12 @@ Field read_field(const std::filesystem::path& path, int index, const std::string
     throw std::out_of_range("snapshot " + std::to_string(index) + " has no field " + name);
   Handle set(H5Dopen2(file, location.c_str(), H5P_DEFAULT), H5Dclose, location);
   Handle space(H5Dget_space(set), H5Sclose, "space");
-  hsize_t dims[2] = {0, 0};
+  hsize_t dims[H5S_MAX_RANK];
   const int rank = H5Sget_simple_extent_dims(space, dims, nullptr);
   shape.assign(dims, dims + rank);
-  Field field{name, {}, std::vector<double>(dims[0] * (rank > 1 ? dims[1] : 1))};
+  hsize_t values = 1;
+  for (int r = 0; r < rank; ++r) values *= dims[r];
+  Field field{name, {}, std::vector<double>(values)};
   check(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, field.values.data()),
         location.c_str());
   return field;

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
 
 #include "debris/core/error.hpp"
 #include "debris/scenario/validate.hpp"
 #include "debris/shallow/fv/solver.hpp"
+#include "debris/shallow/smpm/solver.hpp"
 
 namespace debris::scenario {
 
@@ -68,23 +70,48 @@ double mass_depth(const v1::InitialMass& mass, const terrain::AsciiGrid* raster,
   return 0;
 }
 
-std::vector<double> initial_depth(const v1::ShallowModel& model, const shallow::GridConfig& g) {
-  std::vector<terrain::AsciiGrid> rasters(model.initial_masses_size());
+// The summed depth of all initial masses at a bed point; rasters are parsed once.
+std::function<double(double, double)> initial_depth(const v1::ShallowModel& model) {
+  auto rasters = std::make_shared<std::vector<terrain::AsciiGrid>>(model.initial_masses_size());
   for (int m = 0; m < model.initial_masses_size(); ++m)
     if (model.initial_masses(m).has_depth_raster())
-      rasters[m] = parse_grid(model.initial_masses(m).depth_raster(),
-                              "shallow.initial_masses[" + std::to_string(m) + "].depth_raster");
-  const double dx = (g.x_max - g.x_min) / g.cells_x, dy = (g.y_max - g.y_min) / g.cells_y;
-  std::vector<double> depth(static_cast<size_t>(g.cells_x) * g.cells_y, 0.0);
-  for (int j = 0; j < g.cells_y; ++j)
-    for (int i = 0; i < g.cells_x; ++i) {
-      const double x = g.x_min + (i + 0.5) * dx, y = g.y_min + (j + 0.5) * dy;
-      double h = 0;
-      for (int m = 0; m < model.initial_masses_size(); ++m)
-        h += mass_depth(model.initial_masses(m), &rasters[m], x, y);
-      depth[static_cast<size_t>(j) * g.cells_x + i] = h;
-    }
-  return depth;
+      (*rasters)[m] = parse_grid(model.initial_masses(m).depth_raster(),
+                                 "shallow.initial_masses[" + std::to_string(m) + "].depth_raster");
+  auto masses = std::make_shared<std::vector<v1::InitialMass>>(model.initial_masses().begin(),
+                                                               model.initial_masses().end());
+  return [masses, rasters](double x, double y) {
+    double h = 0;
+    for (size_t m = 0; m < masses->size(); ++m) h += mass_depth((*masses)[m], &(*rasters)[m], x, y);
+    return h;
+  };
+}
+
+// Points per direction at which the reference scales of the initial mass are sampled: the
+// finite-volume cells, or the LGL node count of the subdomains.
+std::pair<int, int> sampling(const v1::ShallowModel& model) {
+  if (model.numerics().solver() != v1::ShallowNumerics::SMPM)
+    return {model.grid().cells_x(), model.grid().cells_y()};
+  const auto& n = model.numerics().smpm();
+  const int order = n.has_order() ? n.order() : 8;
+  return {n.subdomains_x() * order, n.subdomains_y() * order};
+}
+
+shallow::SmpmConfig smpm_config(const v1::SmpmNumerics& n) {
+  shallow::SmpmConfig c;
+  c.order = n.has_order() ? n.order() : 8;
+  c.subdomains_x = n.subdomains_x();
+  c.subdomains_y = n.subdomains_y();
+  c.filter_order = n.has_filter_order() ? n.filter_order() : 12;
+  c.filter_strength = n.has_filter_strength() ? n.filter_strength() : 36.84;
+  c.interfacial_averaging = n.interfacial_averaging();
+  c.integrator = n.time_integrator() == v1::SmpmNumerics::SSP_RK3
+                     ? shallow::TimeIntegrator::ssp_rk3
+                     : shallow::TimeIntegrator::ssp_rk43;
+  return c;
+}
+
+bool is_smpm(const v1::ShallowModel& model) {
+  return model.numerics().solver() == v1::ShallowNumerics::SMPM;
 }
 
 }  // namespace
@@ -118,21 +145,25 @@ shallow::Config shallow_config(const v1::ShallowModel& model) {
   c.boundaries = {boundary(b.x_min()), boundary(b.x_max()), boundary(b.y_min()),
                   boundary(b.y_max())};
   const auto& n = model.numerics();
-  c.cfl = n.has_cfl() ? n.cfl() : 0.45;
   c.limiter =
       n.limiter() == v1::ShallowNumerics::MC ? shallow::Limiter::mc : shallow::Limiter::minmod;
   c.curvature = n.has_curvature() ? n.curvature() : true;
-  c.initial_depth = initial_depth(model, c.grid);
+  c.initial_depth = initial_depth(model);
+  c.smpm = smpm_config(n.smpm());
+  const bool rk3 = c.smpm.integrator == shallow::TimeIntegrator::ssp_rk3;
+  c.cfl = n.has_cfl() ? n.cfl() : !is_smpm(model) ? 0.45 : rk3 ? 0.25 : 0.5;  // sections 4.3, 5
 
   // Reference scales of the initial mass (physics/depth-integrated.md section 2).
-  const double dx = (c.grid.x_max - c.grid.x_min) / c.grid.cells_x;
+  const auto [sx, sy] = sampling(model);
+  const double dx = (c.grid.x_max - c.grid.x_min) / sx, dy = (c.grid.y_max - c.grid.y_min) / sy;
   double h_max = 0, x_lo = c.grid.x_max, x_hi = c.grid.x_min, x_at_max = c.grid.x_min;
-  for (size_t k = 0; k < c.initial_depth.size(); ++k) {
-    const double h = c.initial_depth[k];
-    const double x = c.grid.x_min + (static_cast<double>(k % c.grid.cells_x) + 0.5) * dx;
-    if (h > 0) x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x);
-    if (h > h_max) h_max = h, x_at_max = x;
-  }
+  for (int j = 0; j < sy; ++j)
+    for (int i = 0; i < sx; ++i) {
+      const double x = c.grid.x_min + (i + 0.5) * dx;
+      const double h = c.initial_depth(x, c.grid.y_min + (j + 0.5) * dy);
+      if (h > 0) x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x);
+      if (h > h_max) h_max = h, x_at_max = x;
+    }
   if (!(h_max > 0))
     throw ScenarioError("shallow.initial_masses", "put no material inside the grid");
   c.dry_depth = n.has_dry_depth() ? n.dry_depth() : 1e-5 * h_max;  // section 4.4 default
@@ -164,17 +195,24 @@ shallow::Config shallow_config(const v1::ShallowModel& model) {
 std::unique_ptr<runtime::Simulation> build_simulation(const v1::Scenario& scenario) {
   require_valid(scenario);
   try {
-    return std::make_unique<shallow::fv::FiniteVolumeSolver>(shallow_config(scenario.shallow()));
+    const auto config = shallow_config(scenario.shallow());
+    if (is_smpm(scenario.shallow())) return std::make_unique<shallow::smpm::SpectralSolver>(config);
+    return std::make_unique<shallow::fv::FiniteVolumeSolver>(config);
   } catch (const std::invalid_argument& e) {
     throw ScenarioError("shallow", e.what());
   }
 }
 
 std::string describe_scenario(const v1::Scenario& scenario) {
-  const auto& g = scenario.shallow().grid();
-  return "shallow/finite_volume " + std::to_string(g.cells_x()) + " x " +
-         std::to_string(g.cells_y()) + " cells, to t = " + std::to_string(scenario.end_time()) +
-         " s";
+  const auto& m = scenario.shallow();
+  const std::string to = ", to t = " + std::to_string(scenario.end_time()) + " s";
+  if (is_smpm(m)) {
+    const auto c = smpm_config(m.numerics().smpm());
+    return "shallow/smpm N = " + std::to_string(c.order) + ", " + std::to_string(c.subdomains_x) +
+           " x " + std::to_string(c.subdomains_y) + " subdomains" + to;
+  }
+  return "shallow/finite_volume " + std::to_string(m.grid().cells_x()) + " x " +
+         std::to_string(m.grid().cells_y()) + " cells" + to;
 }
 
 }  // namespace debris::scenario

@@ -84,11 +84,33 @@ void check_grid(Checker& c, const v1::ShallowModel& m, const terrain::AsciiGrid&
   const auto& g = m.grid();
   const std::string f = "shallow.grid";
   if (!m.has_grid()) {
-    c.fail(f, "is required (x_min, x_max, y_min, y_max, cells_x, cells_y)");
+    c.fail(f, "is required (x_min, x_max, y_min, y_max, and cells_x, cells_y for FINITE_VOLUME)");
     return;
   }
   c.ordered(f + ".x_min", g.x_min(), f + ".x_max", g.x_max());
   c.ordered(f + ".y_min", g.y_min(), f + ".y_max", g.y_max());
+  if (m.numerics().solver() == v1::ShallowNumerics::SMPM) {
+    const auto& n = m.numerics().smpm();
+    const std::string sf = "shallow.numerics.smpm";
+    const int order = n.has_order() ? n.order() : 8;
+    if (order < 2 || order > 16) c.fail(sf + ".order", "must be in [2, 16], got " + number(order));
+    if (n.subdomains_x() < 1)
+      c.fail(sf + ".subdomains_x", "must be at least 1, got " + number(n.subdomains_x()));
+    if (n.subdomains_y() < 1)
+      c.fail(sf + ".subdomains_y", "must be at least 1, got " + number(n.subdomains_y()));
+    if (static_cast<double>(n.subdomains_x()) * n.subdomains_y() * (order + 1) * (order + 1) >
+        max_cells)
+      c.fail(sf + ".subdomains_x", "the number of nodes must not exceed " + number(max_cells));
+    if (n.has_filter_order() && (n.filter_order() < 1 || n.filter_order() > 100))
+      c.fail(sf + ".filter_order", "must be in [1, 100], got " + number(n.filter_order()));
+    if (n.has_filter_strength())
+      c.range(sf + ".filter_strength", n.filter_strength(), 0, 100, true, false);
+    if (m.terrain().has_raster())
+      c.fail("shallow.numerics.solver",
+             "SMPM runs on the plane and the flume; use FINITE_VOLUME "
+             "for a terrain raster");
+    return;
+  }
   if (g.cells_x() < 1) c.fail(f + ".cells_x", "must be at least 1, got " + number(g.cells_x()));
   if (g.cells_y() < 1) c.fail(f + ".cells_y", "must be at least 1, got " + number(g.cells_y()));
   if (static_cast<double>(g.cells_x()) * g.cells_y() > max_cells)
@@ -155,8 +177,6 @@ void check_masses(Checker& c, const v1::ShallowModel& m) {
 void check_numerics(Checker& c, const v1::ShallowModel& m) {
   const auto& n = m.numerics();
   const std::string f = "shallow.numerics";
-  if (n.solver() == v1::ShallowNumerics::SMPM)
-    c.fail(f + ".solver", "SMPM is not available in this version; use FINITE_VOLUME");
   if (n.has_cfl()) c.range(f + ".cfl", n.cfl(), 0, 1, true, false);
   if (n.has_dry_depth()) c.positive(f + ".dry_depth", n.dry_depth());
   if (m.has_beta()) c.range("shallow.beta", m.beta(), 1, 2, false, false);

@@ -20,19 +20,13 @@ inline shallow::Config base_config(std::shared_ptr<const terrain::Surface> surfa
   c.surface = std::move(surface);
   c.grid = {x0, x1, y0, y1, nx, ny};
   c.dry_depth = 1e-6;
-  c.initial_depth.assign(static_cast<std::size_t>(nx) * ny, 0.0);
+  c.initial_depth = [](double, double) { return 0.0; };
   return c;
 }
 
-// Fill initial_depth from h(x, y) at the cell centres.
+// The initial depth h(x, y), sampled by the solver at its cell centres.
 inline void set_depth(shallow::Config& c, const std::function<double(double, double)>& h) {
-  const auto& g = c.grid;
-  const double dx = (g.x_max - g.x_min) / g.cells_x, dy = (g.y_max - g.y_min) / g.cells_y;
-  for (int j = 0; j < g.cells_y; ++j) {
-    for (int i = 0; i < g.cells_x; ++i) {
-      c.initial_depth[j * g.cells_x + i] = h(g.x_min + (i + 0.5) * dx, g.y_min + (j + 0.5) * dy);
-    }
-  }
+  c.initial_depth = h;
 }
 
 inline double diagnostic(const runtime::Simulation& s, const std::string& name) {

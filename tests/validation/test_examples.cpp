@@ -29,9 +29,15 @@ class Recorder : public runtime::RunObserver {
   bool went_backwards = false;
 };
 
-void run_example(const std::string& name) {
+// Runs examples/<name> to its end, or to `end_time` when given (a short start of a long run).
+void run_example(const std::string& name, double end_time = 0) {
   const auto path = std::filesystem::path(DEBRIS_SOURCE_DIR) / "examples" / name;
-  const auto scenario = scenario::load_scenario_file(path);
+  auto scenario = scenario::load_scenario_file(path);
+  if (end_time > 0) {
+    scenario.set_end_time(end_time);
+    scenario.set_output_interval(end_time);
+    scenario.clear_output_times();
+  }
   const auto dir = std::filesystem::temp_directory_path() / ("debris_example_" + name);
   std::filesystem::remove_all(dir);
   Recorder recorder;
@@ -56,3 +62,6 @@ TEST(Examples, Flume) { run_example("flume.json"); }
 TEST(Examples, DamBreak) { run_example("dam_break.json"); }
 TEST(Examples, PileOnPlane) { run_example("pile_on_plane.txtpb"); }
 TEST(Examples, ValleyRaster) { run_example("valley_raster.json"); }
+// The dissertation-resolution SMPM flume takes minutes: its start here, the whole run in the
+// long validation (FlumeSmpmLong).
+TEST(Examples, FlumeSmpmStart) { run_example("flume_smpm.json", 0.01); }

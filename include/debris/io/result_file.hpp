@@ -36,7 +36,7 @@ class ResultFile {
   ResultFile(const ResultFile&) = delete;
   ResultFile& operator=(const ResultFile&) = delete;
 
-  void write_mesh(const StructuredMesh& mesh);
+  void write_mesh(const Mesh& mesh);
   // Writes one snapshot, appends the diagnostics row, flushes, rewrites the XDMF sidecar.
   void write_snapshot(double time, long step, const std::vector<Field>& fields,
                       const std::vector<std::pair<std::string, double>>& diagnostics);
@@ -50,7 +50,9 @@ class ResultFile {
 
   std::filesystem::path path_;
   long file_ = -1;  // hid_t
-  int nx_ = 0, ny_ = 0;
+  long node_count_ = 0, quad_count_ = 0;
+  Centring centring_ = Centring::cell;
+  std::vector<long> field_shape_;
   std::vector<SnapshotInfo> snapshots_;
   std::vector<std::string> field_units_;
   std::vector<std::string> diagnostic_names_;

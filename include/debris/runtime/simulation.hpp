@@ -26,7 +26,7 @@ class Simulation {
   // Advance the state by dt (dt <= stable_time_step()).
   virtual void advance(double dt) = 0;
   virtual Diagnostics diagnostics() const = 0;
-  virtual io::StructuredMesh mesh() const = 0;
+  virtual io::Mesh mesh() const = 0;
   virtual std::vector<Field> fields() const = 0;
   // False once any state value is NaN or infinite.
   virtual bool state_is_finite() const = 0;

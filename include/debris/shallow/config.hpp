@@ -1,5 +1,6 @@
 #pragma once
 // Plain description of a depth-integrated run, built from the scenario by scenario/build.
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -13,10 +14,10 @@ enum class Limiter { minmod, mc };
 
 struct EarthPressureConfig {
   EarthPressureMode mode = EarthPressureMode::constant;
-  double constant_value = 1.0;      // k for the constant mode
-  double divergence_scale = 0.0;    // eps_div (1/s); > 0
-  bool hydrostatic_at_rest = false; // k = 1 where |u| < speed_at_rest
-  double speed_at_rest = 0.0;       // u_eps (m/s)
+  double constant_value = 1.0;       // k for the constant mode
+  double divergence_scale = 0.0;     // eps_div (1/s); > 0
+  bool hydrostatic_at_rest = false;  // k = 1 where |u| < speed_at_rest
+  double speed_at_rest = 0.0;        // u_eps (m/s)
 };
 
 struct Boundaries {
@@ -31,22 +32,36 @@ struct GridConfig {
   int cells_x = 1, cells_y = 1;
 };
 
+enum class TimeIntegrator { ssp_rk43, ssp_rk3 };
+
+// The spectral multidomain penalty discretisation (physics/depth-integrated.md section 4).
+struct SmpmConfig {
+  int order = 8;                   // polynomial degree N (2..16)
+  int subdomains_x = 1;            // Sub_x uniform subdomains along x over the grid rectangle
+  int subdomains_y = 1;            // Sub_y across
+  int filter_order = 12;           // p of sigma_k = exp(-alpha (k/N)^p)
+  double filter_strength = 36.84;  // alpha = -ln(1e-16)
+  bool interfacial_averaging = false;
+  TimeIntegrator integrator = TimeIntegrator::ssp_rk43;
+};
+
 struct Config {
   std::shared_ptr<const terrain::Surface> surface;
-  GridConfig grid;
+  GridConfig grid;  // the rectangle; cells_x, cells_y are the finite-volume resolution
   double internal_friction = 0.0;  // phi_int (rad)
   double bed_friction = 0.0;       // delta (rad)
   double density = 1550.0;         // kg/m^3, reporting only
   EarthPressureConfig earth_pressure;
-  double beta = 1.0;               // momentum correction factor
+  double beta = 1.0;  // momentum correction factor
   Boundaries boundaries;
-  double cfl = 0.45;
-  double dry_depth = 0.0;          // h_dry (m); > 0
+  double cfl = 0.45;       // 0.45 finite volume, 0.5 SSP-RK(4,3), 0.25 SSP-RK3 by default
+  double dry_depth = 0.0;  // h_dry (m); > 0
   Limiter limiter = Limiter::minmod;
-  bool curvature = true;           // kappa u^2 in the basal normal stress
+  bool curvature = true;  // kappa u^2 in the basal normal stress
   double gravity = 9.81;
-  // Initial bed-normal depth at the cell centres, row-major, x fastest (cells_y * cells_x).
-  std::vector<double> initial_depth;
+  SmpmConfig smpm;
+  // Initial bed-normal depth at the bed point (x, y) (m), sampled at the cell centres or nodes.
+  std::function<double(double, double)> initial_depth;
 };
 
 }  // namespace debris::shallow

@@ -24,14 +24,7 @@ const Config& validated(const Config& c) {
   if (!c.surface) invalid("no surface");
   if (g.cells_x < 1 || g.cells_y < 1) invalid("cells_x and cells_y must be >= 1");
   if (!(g.x_max > g.x_min) || !(g.y_max > g.y_min)) invalid("empty grid rectangle");
-  const std::size_t cells = static_cast<std::size_t>(g.cells_x) * g.cells_y;
-  if (c.initial_depth.size() != cells) {
-    invalid("initial_depth has " + std::to_string(c.initial_depth.size()) + " values, grid has " +
-            std::to_string(cells) + " cells");
-  }
-  for (double h : c.initial_depth) {
-    if (!(h >= 0) || !std::isfinite(h)) invalid("initial_depth must be finite and >= 0");
-  }
+  if (!c.initial_depth) invalid("no initial depth");
   if (!(c.dry_depth > 0) || !std::isfinite(c.dry_depth)) invalid("dry_depth must be > 0");
   if (!(c.cfl > 0 && c.cfl <= 1)) invalid("cfl must lie in (0, 1]");
   if (!(c.beta >= 1) || !std::isfinite(c.beta)) invalid("beta must be >= 1");
@@ -132,7 +125,13 @@ FiniteVolumeSolver::FiniteVolumeSolver(const Config& config)
     q->hu.assign(n, 0.0);
     q->hv.assign(n, 0.0);
   }
-  state_.h = config_.initial_depth;
+  for (int j = 0; j < ny_; ++j) {
+    for (int i = 0; i < nx_; ++i) {
+      const double h = config_.initial_depth(cell_x(i), cell_y(j));
+      if (!(h >= 0) || !std::isfinite(h)) invalid("initial depth must be finite and >= 0");
+      state_.h[cell(i, j)] = h;
+    }
+  }
   for (std::vector<double>* a : {&u_, &v_, &eta_, &k_, &rate_h_, &rate_hu_, &rate_hv_, &impulse_}) {
     a->assign(n, 0.0);
   }
@@ -501,10 +500,10 @@ runtime::Diagnostics FiniteVolumeSolver::diagnostics() const {
           {"front_x", front}};
 }
 
-io::StructuredMesh FiniteVolumeSolver::mesh() const {
-  io::StructuredMesh m;
-  m.nx = nx_;
-  m.ny = ny_;
+io::Mesh FiniteVolumeSolver::mesh() const {
+  io::Mesh m;
+  m.centring = io::Centring::cell;
+  m.field_shape = {ny_, nx_};
   m.nodes.reserve(static_cast<std::size_t>(nx_ + 1) * (ny_ + 1) * 3);
   for (int j = 0; j <= ny_; ++j) {
     for (int i = 0; i <= nx_; ++i) {
@@ -512,8 +511,15 @@ io::StructuredMesh FiniteVolumeSolver::mesh() const {
       m.nodes.insert(m.nodes.end(), p.begin(), p.end());
     }
   }
-  for (int i = 0; i < nx_; ++i) m.x_centres.push_back(cell_x(i));
-  for (int j = 0; j < ny_; ++j) m.y_centres.push_back(cell_y(j));
+  const auto corner = [&](int i, int j) { return static_cast<long>(j) * (nx_ + 1) + i; };
+  for (int j = 0; j < ny_; ++j) {
+    for (int i = 0; i < nx_; ++i) {
+      m.quads.insert(m.quads.end(),
+                     {corner(i, j), corner(i + 1, j), corner(i + 1, j + 1), corner(i, j + 1)});
+      m.x.push_back(cell_x(i));
+      m.y.push_back(cell_y(j));
+    }
+  }
   return m;
 }
 

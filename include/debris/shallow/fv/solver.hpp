@@ -23,7 +23,7 @@ class FiniteVolumeSolver final : public runtime::Simulation {
   double stable_time_step() const override;
   void advance(double dt) override;
   runtime::Diagnostics diagnostics() const override;
-  io::StructuredMesh mesh() const override;
+  io::Mesh mesh() const override;
   std::vector<runtime::Field> fields() const override;
   bool state_is_finite() const override;
 

@@ -1,0 +1,88 @@
+// Throughput of the SMPM solver (physics/depth-integrated.md sections 4, 9): nanoseconds per
+// node per right-hand-side evaluation (ns/node = 1e9 / items_per_second) at N = 8 on the
+// dissertation's 108 x 18 subdomains (157,464 nodes) of the default flume with a wet
+// dam-break state and the regularised k, after a few steps; plus the end-of-step filter, the
+// positivity limiter and one friction update per step, and one full SSP-RK(4,3) step.
+// Argument: OpenMP threads.
+#include <benchmark/benchmark.h>
+#include <omp.h>
+
+#include <cmath>
+#include <memory>
+
+#include "debris/shallow/config.hpp"
+#include "debris/shallow/smpm/solver.hpp"
+#include "debris/terrain/surface.hpp"
+
+namespace {
+using namespace debris;
+
+shallow::Config flume_dam_break() {
+  const double deg = M_PI / 180.0;
+  shallow::Config c;
+  c.surface = terrain::curved_flume(31.4 * deg, 0.40, 0.06);
+  c.grid = {0, 1.08, 0, 0.18, 1, 1};
+  c.smpm.order = 8;
+  c.smpm.subdomains_x = 108;
+  c.smpm.subdomains_y = 18;
+  c.cfl = 0.5;
+  c.internal_friction = 40 * deg;
+  c.bed_friction = 29 * deg;
+  c.earth_pressure.mode = shallow::EarthPressureMode::regularised;
+  c.earth_pressure.divergence_scale = 0.086;
+  c.dry_depth = 4.2e-7;
+  c.initial_depth = [](double x, double) { return x < 0.3 ? 0.04 : 0.01; };  // wet everywhere
+  return c;
+}
+
+// One developed solver shared by all benchmarks (construction and warm-up run once).
+shallow::smpm::SpectralSolver& solver() {
+  static std::unique_ptr<shallow::smpm::SpectralSolver> s = [] {
+    auto p = std::make_unique<shallow::smpm::SpectralSolver>(flume_dam_break());
+    for (int n = 0; n < 10; ++n) p->advance(p->stable_time_step());  // develop the flow
+    return p;
+  }();
+  return *s;
+}
+
+template <typename Work>
+void run(benchmark::State& state, Work work) {
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(static_cast<int>(state.range(0)));
+  shallow::smpm::SpectralSolver& s = solver();
+  for (auto _ : state) {
+    work(s);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * s.node_count());
+  state.counters["threads"] = static_cast<double>(state.range(0));
+  omp_set_num_threads(saved);
+}
+
+void BM_SmpmRhs(benchmark::State& state) {
+  run(state, [](shallow::smpm::SpectralSolver& s) { s.evaluate_rhs(); });
+}
+void BM_SmpmFilter(benchmark::State& state) {
+  run(state, [](shallow::smpm::SpectralSolver& s) { s.filter_state(); });
+}
+void BM_SmpmLimiter(benchmark::State& state) {
+  run(state, [](shallow::smpm::SpectralSolver& s) { s.limit_state(); });
+}
+void BM_SmpmFriction(benchmark::State& state) {
+  run(state, [](shallow::smpm::SpectralSolver& s) { s.friction_update(1e-7); });
+}
+// One full step: 4 RHS + sub-step updates (limiter, friction, combination) + filter + limiter.
+void BM_SmpmStep(benchmark::State& state) {
+  const double dt = solver().stable_time_step();
+  run(state, [dt](shallow::smpm::SpectralSolver& s) { s.advance(dt); });
+}
+
+BENCHMARK(BM_SmpmRhs)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SmpmFilter)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SmpmLimiter)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SmpmFriction)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SmpmStep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

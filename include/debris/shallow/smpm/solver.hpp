@@ -1,0 +1,149 @@
+#pragma once
+// Spectral multidomain penalty method (SMPM) solver for the Savage–Hutter equations
+// (physics/depth-integrated.md sections 1-4): Sub_x x Sub_y rectangular subdomains with
+// (N+1)^2 tensor LGL nodes each, strong-form collocation with Rusanov face penalties
+// tau = (2/L)/w_0, exponential modal filter, mean-preserving positivity limiter, limited
+// Coulomb friction and SSP-RK(4,3) or SSP-RK3 time stepping.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "debris/runtime/simulation.hpp"
+#include "debris/shallow/config.hpp"
+#include "debris/shallow/earth_pressure.hpp"
+#include "debris/shallow/smpm/lgl.hpp"
+#include "debris/shallow/smpm/penalty.hpp"
+
+namespace debris::shallow::smpm {
+
+class SpectralSolver final : public runtime::Simulation {
+ public:
+  // Throws std::invalid_argument for an inconsistent configuration (order outside 2..16,
+  // subdomains < 1, a terrain raster, ...).
+  explicit SpectralSolver(const Config& config);
+
+  std::string summary() const override;
+  double time() const override { return time_; }
+  long step_count() const override { return steps_; }
+  double stable_time_step() const override;
+  void advance(double dt) override;
+  runtime::Diagnostics diagnostics() const override;
+  io::Mesh mesh() const override;
+  std::vector<runtime::Field> fields() const override;
+  bool state_is_finite() const override;
+
+  int order() const { return order_; }
+  int subdomains_x() const { return sub_x_; }
+  int subdomains_y() const { return sub_y_; }
+  int subdomain_count() const { return sub_x_ * sub_y_; }
+  int nodes_per_subdomain() const { return n2_; }
+  long node_count() const { return static_cast<long>(n2_) * subdomain_count(); }
+  const LglBasis& basis() const { return basis_; }
+  // Value index ((e (N+1)) + j) (N+1) + i of node (i, j) of subdomain e = ey Sub_x + ex.
+  long index(int e, int i, int j) const { return (static_cast<long>(e) * n1_ + j) * n1_ + i; }
+  // Bed coordinates and GLL quadrature weight w_i w_j (L_x/2)(L_y/2) of every node.
+  const std::vector<double>& node_x() const { return x_; }
+  const std::vector<double>& node_y() const { return y_; }
+  const std::vector<double>& node_area() const { return area_; }
+  // Subdomain interfaces along x (Sub_x + 1 values) and y (Sub_y + 1 values).
+  const std::vector<double>& faces_x() const { return faces_x_; }
+  const std::vector<double>& faces_y() const { return faces_y_; }
+
+  // Conserved state at the nodes, in value-index order.
+  const std::vector<double>& depth() const { return state_.h; }
+  const std::vector<double>& momentum_x() const { return state_.hu; }
+  const std::vector<double>& momentum_y() const { return state_.hv; }
+  // Replace the state (an initial velocity, a restored checkpoint); sizes must match.
+  void set_state(const std::vector<double>& h, const std::vector<double>& hu,
+                 const std::vector<double>& hv);
+  // Volume inside (m^3, GLL quadrature) and volume that has left through outflow faces.
+  double volume() const;
+  double outflow_volume() const { return outflow_; }
+  const EarthPressure& earth_pressure() const { return earth_pressure_; }
+  // Steps x subdomains whose positivity limiter met a negative GLL mean beyond round-off
+  // (|hbar| > 1e-12 h_dry; section 4.4: "a bug to report"); such a subdomain is emptied.
+  long negative_mean_count() const { return negative_means_; }
+
+  // Benchmark and test hooks on the current state, each allocation-free: one evaluation of
+  // L(q) (velocities, div, k, volume terms, sources, face penalties; the result in rate_*());
+  // the end-of-step filter; the positivity limiter; one limited friction update of length dt.
+  void evaluate_rhs();
+  void filter_state();
+  void limit_state();
+  void friction_update(double dt);
+  const std::vector<double>& rate_h() const { return rate_.h; }
+  const std::vector<double>& rate_hu() const { return rate_.hu; }
+  const std::vector<double>& rate_hv() const { return rate_.hv; }
+
+ private:
+  struct Conserved {
+    std::vector<double> h, hu, hv;
+  };
+  // One forward-Euler sub-step of an SSP scheme (section 4.3):
+  // q_out = a q^n + (1 - a) (q_s + c dt L(q_s)); friction with Delta = c dt (section 3).
+  struct Stage {
+    double a, c;
+  };
+  // A subdomain face: the axis it is normal to, its outward normal, the neighbour across it
+  // (-1 at the domain boundary) and the boundary type there.
+  struct FaceInfo {
+    Axis axis;
+    double normal;
+    int neighbour;
+    BoundaryType boundary;
+  };
+
+  // Node state as the face penalties see it.
+  NodeState node_state(const Conserved& q, long n) const {
+    return {q.h[n], q.hu[n], q.hv[n], u_[n], v_[n], k_[n], g_z_[n]};
+  }
+  FaceInfo face(int e, int f) const;
+  long face_node(int e, int f, int t) const;
+
+  // The per-subdomain passes; each loop is a worksharing loop inside one parallel region.
+  template <int N1>
+  void volume_terms(const Conserved& q, int e);
+  void volume_pass(const Conserved& q);
+  void face_penalties(const Conserved& q, int e);
+  void euler_update(const Conserved& from, Conserved& to, int e, Stage stage, double dt);
+  void limit_subdomain(Conserved& q, int e);
+  void friction_subdomain(const Conserved& start, Conserved& q, int e, double delta_t);
+  void filter_subdomain(Conserved& q, int e);
+  void dry_threshold(Conserved& q, int e);
+  double euler_substep(const Conserved& from, Conserved& to, Stage stage, double dt);
+  void end_of_step();
+  double sum_outflow_rates() const;
+  // Sum over subdomains (in order, each subdomain's nodes in order) of term(node).
+  template <typename Term>
+  double node_sum(Term term) const;
+
+  // Configuration.
+  Config config_;
+  EarthPressure earth_pressure_;
+  LglBasis basis_;
+  int order_, n1_, n2_, sub_x_, sub_y_;
+  double tan_delta_, h_dry_, beta_;
+  bool needs_divergence_, constant_k_;
+  double k_const_;
+
+  // Operators: D, D^T, Filt, Filt^T ((N+1) x (N+1), column-major); tensor weights w_i w_j.
+  Eigen::MatrixXd d_, d_t_, filt_, filt_t_;
+  std::vector<double> weights2_;
+  std::vector<double> faces_x_, faces_y_;
+
+  // Per-node geometry: coordinates, quadrature area, g sin(zeta), g cos(zeta), kappa.
+  std::vector<double> x_, y_, area_, g_x_, g_z_, kappa_;
+
+  // State and work arrays (sized once; advance() allocates nothing).
+  Conserved state_, stage_a_, stage_b_, rate_, scratch_;
+  std::vector<double> u_, v_, k_;        // of the sub-step's starting state
+  std::vector<double> outflow_rate_;     // per subdomain, of the last L(q)
+  std::vector<unsigned char> negative_;  // per subdomain: limiter met a negative mean
+
+  double time_ = 0;
+  long steps_ = 0;
+  double outflow_ = 0;
+  long negative_means_ = 0;
+};
+
+}  // namespace debris::shallow::smpm

@@ -1,0 +1,621 @@
+// Spectral multidomain penalty method solver (physics/depth-integrated.md sections 1-4).
+#include "debris/shallow/smpm/solver.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <utility>
+
+#include "debris/shallow/equations.hpp"
+#include "debris/shallow/friction.hpp"
+#include "debris/shallow/smpm/block.hpp"
+#include "debris/shallow/smpm/filter.hpp"
+#include "debris/shallow/smpm/interfacial_averaging.hpp"
+#include "debris/shallow/smpm/limiter.hpp"
+
+namespace debris::shallow::smpm {
+namespace {
+
+[[noreturn]] void invalid(const std::string& what) {
+  throw std::invalid_argument("SMPM: " + what);
+}
+
+const Config& validated(const Config& c) {
+  const GridConfig& g = c.grid;
+  const SmpmConfig& s = c.smpm;
+  if (!c.surface) invalid("no surface");
+  if (s.order < 2 || s.order > 16) {
+    invalid("order (polynomial degree N) must lie in 2..16, got " + std::to_string(s.order));
+  }
+  if (s.subdomains_x < 1 || s.subdomains_y < 1) invalid("subdomains_x and subdomains_y must be >= 1");
+  if (!(s.filter_order >= 1)) invalid("filter_order must be >= 1");
+  if (!(s.filter_strength >= 0) || !std::isfinite(s.filter_strength)) {
+    invalid("filter_strength must be finite and >= 0");
+  }
+  if (!(g.x_max > g.x_min) || !(g.y_max > g.y_min)) invalid("empty grid rectangle");
+  if (!c.initial_depth) invalid("no initial depth");
+  if (!(c.dry_depth > 0) || !std::isfinite(c.dry_depth)) invalid("dry_depth must be > 0");
+  if (!(c.cfl > 0 && c.cfl <= 1)) invalid("cfl must lie in (0, 1]");
+  if (!(c.beta >= 1) || !std::isfinite(c.beta)) invalid("beta must be >= 1");
+  if (!(c.gravity > 0) || !std::isfinite(c.gravity)) invalid("gravity must be > 0");
+  if (!(c.bed_friction >= 0 && c.bed_friction < M_PI / 2)) {
+    invalid("bed_friction must lie in [0, 90) degrees");
+  }
+  if (!(c.internal_friction >= 0 && c.internal_friction < M_PI / 2)) {
+    invalid("internal_friction must lie in [0, 90) degrees");
+  }
+  return c;
+}
+
+std::vector<double> uniform_faces(double lo, double hi, int count) {
+  std::vector<double> f(count + 1);
+  for (int i = 0; i <= count; ++i) f[i] = lo + (hi - lo) * i / count;
+  f.back() = hi;
+  return f;
+}
+
+// A face node sees the geometry and the initial data of its own subdomain: sample a hair
+// inside it, so that jumps placed on interfaces (kappa on the flume, a dam) are one-sided.
+double inside(double x, int i, int n, double length) {
+  const double hair = std::max(1e-13 * length, 8.0 * std::numeric_limits<double>::epsilon() *
+                                                   std::abs(x));
+  return i == 0 ? x + hair : i == n ? x - hair : x;
+}
+
+// SSP-RK(4,3): q1 = q + dt/2 L, q2 = q1 + dt/2 L, q3 = 2/3 q + 1/3 (q2 + dt/2 L),
+// q^{n+1} = q3 + dt/2 L (Kraaijevanger 1991; section 4.3).
+constexpr std::array<std::pair<double, double>, 4> kRk43 = {
+    {{0.0, 0.5}, {0.0, 0.5}, {2.0 / 3.0, 0.5}, {0.0, 0.5}}};
+// SSP-RK3: q1 = q + dt L, q2 = 3/4 q + 1/4 (q1 + dt L), q^{n+1} = 1/3 q + 2/3 (q2 + dt L)
+// (Shu & Osher 1988; section 4.3).
+constexpr std::array<std::pair<double, double>, 3> kRk3 = {
+    {{0.0, 1.0}, {0.75, 1.0}, {1.0 / 3.0, 1.0}}};
+
+}  // namespace
+
+SpectralSolver::SpectralSolver(const Config& config)
+    : config_(validated(config)),
+      earth_pressure_(config.earth_pressure, config.internal_friction, config.bed_friction),
+      basis_(lgl_basis(config.smpm.order)),
+      order_(config.smpm.order),
+      n1_(config.smpm.order + 1),
+      n2_((config.smpm.order + 1) * (config.smpm.order + 1)),
+      sub_x_(config.smpm.subdomains_x),
+      sub_y_(config.smpm.subdomains_y),
+      tan_delta_(std::tan(config.bed_friction)),
+      h_dry_(config.dry_depth),
+      beta_(config.beta),
+      needs_divergence_(config.earth_pressure.mode != EarthPressureMode::constant),
+      constant_k_(config.earth_pressure.mode == EarthPressureMode::constant &&
+                  !config.earth_pressure.hydrostatic_at_rest),
+      k_const_(config.earth_pressure.constant_value) {
+  d_ = basis_.differentiation;
+  d_t_ = d_.transpose();
+  filt_ = filter_matrix(basis_, config_.smpm.filter_order, config_.smpm.filter_strength);
+  filt_t_ = filt_.transpose();
+  weights2_.resize(n2_);
+  for (int j = 0; j < n1_; ++j) {
+    for (int i = 0; i < n1_; ++i) weights2_[j * n1_ + i] = basis_.weights[i] * basis_.weights[j];
+  }
+  const GridConfig& g = config_.grid;
+  faces_x_ = uniform_faces(g.x_min, g.x_max, sub_x_);
+  faces_y_ = uniform_faces(g.y_min, g.y_max, sub_y_);
+
+  const std::size_t n = static_cast<std::size_t>(node_count());
+  for (std::vector<double>* a : {&x_, &y_, &area_, &g_x_, &g_z_, &kappa_, &u_, &v_, &k_}) {
+    a->assign(n, 0.0);
+  }
+  for (Conserved* q : {&state_, &stage_a_, &stage_b_, &rate_}) {
+    q->h.assign(n, 0.0);
+    q->hu.assign(n, 0.0);
+    q->hv.assign(n, 0.0);
+  }
+  if (config_.smpm.interfacial_averaging) scratch_ = state_;
+  outflow_rate_.assign(subdomain_count(), 0.0);
+  negative_.assign(subdomain_count(), 0);
+
+  const terrain::Surface& surface = *config_.surface;
+  const double grav = config_.gravity;
+  for (int e = 0; e < subdomain_count(); ++e) {
+    const int ex = e % sub_x_, ey = e / sub_x_;
+    const double x0 = faces_x_[ex], lx = faces_x_[ex + 1] - x0;
+    const double y0 = faces_y_[ey], ly = faces_y_[ey + 1] - y0;
+    for (int j = 0; j < n1_; ++j) {
+      for (int i = 0; i < n1_; ++i) {
+        const long c = index(e, i, j);
+        // x = x_a + (xi + 1) L_x / 2 (section 4.1)
+        x_[c] = i == order_ ? x0 + lx : x0 + (basis_.nodes[i] + 1.0) * 0.5 * lx;
+        y_[c] = j == order_ ? y0 + ly : y0 + (basis_.nodes[j] + 1.0) * 0.5 * ly;
+        area_[c] = weights2_[j * n1_ + i] * 0.25 * lx * ly;
+        const double xs = inside(x_[c], i, order_, lx), ys = inside(y_[c], j, order_, ly);
+        if (surface.elevation(xs, ys) != 0.0) {
+          invalid("terrain rasters are not supported; use the finite-volume solver");
+        }
+        const double zeta = surface.inclination(xs, ys);
+        g_x_[c] = grav * std::sin(zeta);  // g_x = g sin(zeta) (section 1)
+        g_z_[c] = grav * std::cos(zeta);  // g_z = g cos(zeta) (section 1)
+        kappa_[c] = config_.curvature ? surface.curvature(xs, ys) : 0.0;
+        const double h = config_.initial_depth(xs, ys);
+        if (!(h >= 0) || !std::isfinite(h)) invalid("initial depth must be finite and >= 0");
+        state_.h[c] = h;
+      }
+    }
+  }
+}
+
+std::string SpectralSolver::summary() const {
+  return "shallow/smpm N = " + std::to_string(order_) + ", " + std::to_string(sub_x_) + " x " +
+         std::to_string(sub_y_) + " subdomains (" + std::to_string(node_count()) + " nodes)";
+}
+
+void SpectralSolver::set_state(const std::vector<double>& h, const std::vector<double>& hu,
+                               const std::vector<double>& hv) {
+  const std::size_t n = state_.h.size();
+  if (h.size() != n || hu.size() != n || hv.size() != n) invalid("set_state: size mismatch");
+  state_.h = h;
+  state_.hu = hu;
+  state_.hv = hv;
+}
+
+// ---- geometry of the faces -----------------------------------------------------------------
+
+SpectralSolver::FaceInfo SpectralSolver::face(int e, int f) const {
+  const int ex = e % sub_x_, ey = e / sub_x_;
+  const Boundaries& bc = config_.boundaries;
+  switch (f) {
+    case 0:  // west, i = 0
+      return {Axis::x, -1.0, ex > 0 ? e - 1 : -1, bc.x_min};
+    case 1:  // east, i = N
+      return {Axis::x, 1.0, ex < sub_x_ - 1 ? e + 1 : -1, bc.x_max};
+    case 2:  // south, j = 0
+      return {Axis::y, -1.0, ey > 0 ? e - sub_x_ : -1, bc.y_min};
+    default:  // north, j = N
+      return {Axis::y, 1.0, ey < sub_y_ - 1 ? e + sub_x_ : -1, bc.y_max};
+  }
+}
+
+long SpectralSolver::face_node(int e, int f, int t) const {
+  switch (f) {
+    case 0: return index(e, 0, t);
+    case 1: return index(e, order_, t);
+    case 2: return index(e, t, 0);
+    default: return index(e, t, order_);
+  }
+}
+
+// ---- right-hand side ------------------------------------------------------------------------
+
+template <int N1>
+void SpectralSolver::volume_terms(const Conserved& q, int e) {
+  using B = Block<N1>;
+  const int n = n1_;
+  const long base = index(e, 0, 0);
+  const int ex = e % sub_x_, ey = e / sub_x_;
+  const double sx = 2.0 / (faces_x_[ex + 1] - faces_x_[ex]);  // d/dx = (2/L_x) d/dxi
+  const double sy = 2.0 / (faces_y_[ey + 1] - faces_y_[ey]);
+  const typename B::ConstMap d(d_.data(), n, n), d_t(d_t_.data(), n, n);
+  const typename B::ConstMap h(q.h.data() + base, n, n), hu(q.hu.data() + base, n, n),
+      hv(q.hv.data() + base, n, n), g_x(g_x_.data() + base, n, n), g_z(g_z_.data() + base, n, n);
+  typename B::Map u(u_.data() + base, n, n), v(v_.data() + base, n, n), k(k_.data() + base, n, n);
+  typename B::Map rate_h(rate_.h.data() + base, n, n), rate_hu(rate_.hu.data() + base, n, n),
+      rate_hv(rate_.hv.data() + base, n, n);
+  typename B::Mat f_h(n, n), g_h(n, n), f_hu(n, n), f_hv(n, n), g_hu(n, n), g_hv(n, n);
+  typename B::Mat tmp(n, n), dx_fh(n, n), dy_gh(n, n), dx_h(n, n), dy_h(n, n);
+  const int count = n * n;
+
+  // Velocities, 0 where dry (h < h_dry; section 4.4); mass fluxes F_h = h u, G_h = h v.
+  for (int c = 0; c < count; ++c) {
+    const double hc = h(c);
+    const bool wet = hc >= h_dry_ && hc > 0;
+    u(c) = wet ? hu(c) / hc : 0.0;
+    v(c) = wet ? hv(c) / hc : 0.0;
+    f_h(c) = hc * u(c);
+    g_h(c) = hc * v(c);
+  }
+  // ((D (x) I) F)_ij = sum_m D_im F_mj, ((I (x) D) G)_ij = sum_m D_jm G_im (section 4.1).
+  minus_first_row(f_h, tmp);
+  dx_fh.noalias() = d.lazyProduct(tmp);
+  minus_first_col(g_h, tmp);
+  dy_gh.noalias() = tmp.lazyProduct(d_t);
+
+  // Earth pressure per node from div = (d_x(hu) - u d_x h)/h + (d_y(hv) - v d_y h)/h (section 2).
+  if (needs_divergence_) {
+    minus_first_row(h, tmp);
+    dx_h.noalias() = d.lazyProduct(tmp);
+    minus_first_col(h, tmp);
+    dy_h.noalias() = tmp.lazyProduct(d_t);
+  }
+  for (int c = 0; c < count; ++c) {
+    const double hc = h(c);
+    if (!(hc >= h_dry_ && hc > 0)) {
+      k(c) = EarthPressure::dry_value;  // dry nodes take k = 1 (section 2)
+    } else if (constant_k_) {
+      k(c) = k_const_;
+    } else {
+      const double div = needs_divergence_ ? (sx * (dx_fh(c) - u(c) * dx_h(c)) +
+                                              sy * (dy_gh(c) - v(c) * dy_h(c))) / hc
+                                           : 0.0;
+      k(c) = earth_pressure_.coefficient(div, std::sqrt(u(c) * u(c) + v(c) * v(c)));
+    }
+    // F and G at the node with its own k (section 4.1).
+    const Flux f = flux_x(hc, u(c), v(c), beta_, k(c), g_z(c));
+    const Flux g = flux_y(hc, u(c), v(c), beta_, k(c), g_z(c));
+    f_hu(c) = f.hu;
+    f_hv(c) = f.hv;
+    g_hu(c) = g.hu;
+    g_hv(c) = g.hv;
+  }
+
+  // dQ/dt = -(2/L_x) (D (x) I) F - (2/L_y) (I (x) D) G + S, S = g_x h (section 4.1).
+  rate_h = -sx * dx_fh - sy * dy_gh;
+  minus_first_row(f_hu, tmp);
+  rate_hu.noalias() = d.lazyProduct(tmp);
+  minus_first_col(g_hu, tmp);
+  dy_gh.noalias() = tmp.lazyProduct(d_t);
+  rate_hu = -sx * rate_hu - sy * dy_gh;
+  rate_hu.array() += g_x.array() * h.array();
+  minus_first_row(f_hv, tmp);
+  rate_hv.noalias() = d.lazyProduct(tmp);
+  minus_first_col(g_hv, tmp);
+  dy_gh.noalias() = tmp.lazyProduct(d_t);
+  rate_hv = -sx * rate_hv - sy * dy_gh;
+}
+
+void SpectralSolver::volume_pass(const Conserved& q) {
+  const int subdomains = subdomain_count();
+  if (n1_ == 9) {
+#pragma omp for schedule(static)
+    for (int e = 0; e < subdomains; ++e) volume_terms<9>(q, e);
+  } else {
+#pragma omp for schedule(static)
+    for (int e = 0; e < subdomains; ++e) volume_terms<Eigen::Dynamic>(q, e);
+  }
+}
+
+void SpectralSolver::face_penalties(const Conserved& q, int e) {
+  const int ex = e % sub_x_, ey = e / sub_x_;
+  const double lx = faces_x_[ex + 1] - faces_x_[ex], ly = faces_y_[ey + 1] - faces_y_[ey];
+  const double w0 = basis_.weights[0];
+  double outflow = 0;
+  for (int f = 0; f < 4; ++f) {
+    const FaceInfo fi = face(e, f);
+    const bool along_x = fi.axis == Axis::x;
+    const double tau = (2.0 / (along_x ? lx : ly)) / w0;  // tau = (2/L)/w_0 (section 4.2)
+    const double half_tangential = 0.5 * (along_x ? ly : lx);
+    const bool outflow_face = fi.neighbour < 0 && fi.boundary == BoundaryType::outflow;
+    // Node t of the face: own index base + t stride; the neighbour's coincident node likewise.
+    const long own0 = face_node(e, f, 0), stride = along_x ? n1_ : 1;
+    const long other0 = fi.neighbour >= 0 ? face_node(fi.neighbour, f ^ 1, 0) : 0;
+    for (int t = 0; t < n1_; ++t) {
+      const long own = own0 + t * stride;
+      const NodeState in = node_state(q, own);
+      const Flux f_in = axis_flux(in, fi.axis, beta_);
+      Flux numerical;
+      if (fi.neighbour >= 0) {
+        const NodeState out = node_state(q, other0 + t * stride);
+        numerical = rusanov_flux(in, f_in, out, axis_flux(out, fi.axis, beta_), fi.normal,
+                                 fi.axis, beta_);
+      } else {
+        numerical = boundary_flux(in, f_in, fi.boundary, fi.normal, fi.axis, beta_);
+      }
+      const Flux p = face_penalty(numerical, f_in, fi.normal, tau);
+      rate_.h[own] += p.h;
+      rate_.hu[own] += p.hu;
+      rate_.hv[own] += p.hv;
+      // Outflow volume rate: numerical mass flux with the GLL face weights (section 4.2).
+      if (outflow_face) outflow += basis_.weights[t] * half_tangential * numerical.h;
+    }
+  }
+  outflow_rate_[e] = outflow;
+}
+
+void SpectralSolver::evaluate_rhs() {
+  const int subdomains = subdomain_count();
+#pragma omp parallel
+  {
+    volume_pass(state_);
+#pragma omp for schedule(static)
+    for (int e = 0; e < subdomains; ++e) face_penalties(state_, e);
+  }
+}
+
+// ---- sub-step pieces ------------------------------------------------------------------------
+
+void SpectralSolver::limit_subdomain(Conserved& q, int e) {
+  const long base = index(e, 0, 0);
+  const LimiterOutcome outcome = limit_positivity(q.h.data() + base, q.hu.data() + base,
+                                                  q.hv.data() + base, weights2_.data(), n2_,
+                                                  1e-12 * h_dry_);
+  if (outcome == LimiterOutcome::negative_mean) negative_[e] = 1;
+}
+
+void SpectralSolver::friction_subdomain(const Conserved& start, Conserved& q, int e,
+                                        double delta_t) {
+  // Pi = Delta tan(delta) N_b(q_s) from the sub-step's start; m = 0 where h < h_dry, else the
+  // limited Coulomb update (section 3).
+  const long base = index(e, 0, 0);
+  for (long c = base; c < base + n2_; ++c) {
+    const double impulse = friction_impulse(
+        delta_t, tan_delta_, basal_normal_stress(start.h[c], u_[c], g_z_[c], kappa_[c]));
+    const Momentum m = coulomb_limited(q.h[c], {q.hu[c], q.hv[c]}, impulse, h_dry_);
+    q.hu[c] = m.hu;
+    q.hv[c] = m.hv;
+  }
+}
+
+void SpectralSolver::euler_update(const Conserved& from, Conserved& to, int e, Stage stage,
+                                  double dt) {
+  const long base = index(e, 0, 0);
+  const double delta_t = stage.c * dt;
+  // q* = q_s + Delta L(q_s) (section 3).
+  for (long c = base; c < base + n2_; ++c) {
+    to.h[c] = from.h[c] + delta_t * rate_.h[c];
+    to.hu[c] = from.hu[c] + delta_t * rate_.hu[c];
+    to.hv[c] = from.hv[c] + delta_t * rate_.hv[c];
+  }
+  // -> positivity limiter -> momentum 0 where dry -> friction (section 4.4).
+  limit_subdomain(to, e);
+  friction_subdomain(from, to, e, delta_t);
+  if (stage.a == 0) return;
+  // -> SSP convex combination with q^n.
+  const double b = 1.0 - stage.a;
+  for (long c = base; c < base + n2_; ++c) {
+    to.h[c] = stage.a * state_.h[c] + b * to.h[c];
+    to.hu[c] = stage.a * state_.hu[c] + b * to.hu[c];
+    to.hv[c] = stage.a * state_.hv[c] + b * to.hv[c];
+  }
+}
+
+double SpectralSolver::sum_outflow_rates() const {
+  double rate = 0;
+  for (double r : outflow_rate_) rate += r;  // in subdomain order: thread-count independent
+  return rate;
+}
+
+double SpectralSolver::euler_substep(const Conserved& from, Conserved& to, Stage stage,
+                                     double dt) {
+  const int subdomains = subdomain_count();
+#pragma omp parallel
+  {
+    volume_pass(from);
+    // Each subdomain gathers its neighbours' face values: no scatter, no race.
+#pragma omp for schedule(static)
+    for (int e = 0; e < subdomains; ++e) {
+      face_penalties(from, e);
+      euler_update(from, to, e, stage, dt);
+    }
+  }
+  return sum_outflow_rates();
+}
+
+void SpectralSolver::filter_subdomain(Conserved& q, int e) {
+  const long base = index(e, 0, 0);
+  for (std::vector<double>* a : {&q.h, &q.hu, &q.hv}) {
+    if (n1_ == 9) {
+      filter_block<9>(filt_.data(), filt_t_.data(), n1_, a->data() + base);
+    } else {
+      filter_block<Eigen::Dynamic>(filt_.data(), filt_t_.data(), n1_, a->data() + base);
+    }
+  }
+}
+
+void SpectralSolver::dry_threshold(Conserved& q, int e) {
+  const long base = index(e, 0, 0);
+  for (long c = base; c < base + n2_; ++c) {
+    if (!(q.h[c] >= h_dry_)) q.hu[c] = q.hv[c] = 0.0;  // section 4.4
+  }
+}
+
+void SpectralSolver::end_of_step() {
+  // filter -> [interfacial averaging] -> positivity limiter -> dry threshold (section 4.4).
+  const int subdomains = subdomain_count();
+  const bool averaging = config_.smpm.interfacial_averaging;
+#pragma omp parallel
+  {
+#pragma omp for schedule(static)
+    for (int e = 0; e < subdomains; ++e) filter_subdomain(state_, e);
+    if (averaging) {
+      const InterfaceGrid grid{order_, sub_x_, sub_y_, h_dry_};
+#pragma omp for schedule(static)
+      for (int e = 0; e < subdomains; ++e) {
+        copy_subdomain(grid, state_.h.data(), scratch_.h.data(), e);
+        copy_subdomain(grid, state_.hu.data(), scratch_.hu.data(), e);
+        copy_subdomain(grid, state_.hv.data(), scratch_.hv.data(), e);
+      }
+#pragma omp for schedule(static)
+      for (int e = 0; e < subdomains; ++e) {
+        average_interfaces(grid, {scratch_.h.data(), scratch_.hu.data(), scratch_.hv.data()},
+                           {state_.h.data(), state_.hu.data(), state_.hv.data()}, e);
+      }
+    }
+#pragma omp for schedule(static)
+    for (int e = 0; e < subdomains; ++e) {
+      limit_subdomain(state_, e);
+      dry_threshold(state_, e);
+    }
+  }
+}
+
+void SpectralSolver::advance(double dt) {
+  // q_out = a q^n + (1 - a) (q_s + c dt L(q_s)) per stage, ping-ponging between two buffers;
+  // the outflow volume follows the same combinations, so mass + outflow is conserved.
+  const auto run = [&](const auto& stages) {
+    const Conserved* from = &state_;
+    Conserved* buffers[2] = {&stage_a_, &stage_b_};
+    double outflow = outflow_;
+    std::size_t s = 0;
+    for (const auto& [a, c] : stages) {
+      Conserved* to = buffers[s++ % 2];
+      const double rate = euler_substep(*from, *to, {a, c}, dt);
+      outflow = a * outflow_ + (1.0 - a) * (outflow + c * dt * rate);
+      from = to;
+    }
+    std::swap(state_, *buffers[(s - 1) % 2]);
+    outflow_ = outflow;
+  };
+  if (config_.smpm.integrator == TimeIntegrator::ssp_rk43) {
+    run(kRk43);
+  } else {
+    run(kRk3);
+  }
+  end_of_step();
+  for (unsigned char& flag : negative_) {
+    negative_means_ += flag;
+    flag = 0;
+  }
+  time_ += dt;
+  ++steps_;
+}
+
+void SpectralSolver::filter_state() {
+  const int subdomains = subdomain_count();
+#pragma omp parallel for schedule(static)
+  for (int e = 0; e < subdomains; ++e) filter_subdomain(state_, e);
+}
+
+void SpectralSolver::limit_state() {
+  const int subdomains = subdomain_count();
+#pragma omp parallel for schedule(static)
+  for (int e = 0; e < subdomains; ++e) limit_subdomain(state_, e);
+}
+
+void SpectralSolver::friction_update(double dt) {
+  const int subdomains = subdomain_count();
+#pragma omp parallel for schedule(static)
+  for (int e = 0; e < subdomains; ++e) friction_subdomain(state_, state_, e, dt);
+}
+
+double SpectralSolver::stable_time_step() const {
+  // dt = C / max over wet nodes (lambda_x/dx_min,e + lambda_y/dy_min,e), k = k_max,
+  // dx_min,e = (xi_1 - xi_0) L_x,e / 2 (section 4.3). A k(div) varying smoothly with div adds
+  // the viscosity nu = g_z h |dk/d div| / 2 (see FiniteVolumeSolver::stable_time_step); its
+  // explicit limit dt <= 1 / (2 nu (1/dx_min^2 + 1/dy_min^2)) is applied on the LGL spacing.
+  const double k = earth_pressure_.k_max();
+  const double half_slope = 0.5 * earth_pressure_.max_divergence_slope();
+  const int subdomains = subdomain_count();
+  double rate = 0, viscous_rate = 0;
+#pragma omp parallel for schedule(static) reduction(max : rate, viscous_rate)
+  for (int e = 0; e < subdomains; ++e) {
+    const int ex = e % sub_x_, ey = e / sub_x_;
+    const double dx = basis_.min_spacing() * 0.5 * (faces_x_[ex + 1] - faces_x_[ex]);
+    const double dy = basis_.min_spacing() * 0.5 * (faces_y_[ey + 1] - faces_y_[ey]);
+    const double inverse_spacing2 = 1.0 / (dx * dx) + 1.0 / (dy * dy);
+    const long base = index(e, 0, 0);
+    for (long c = base; c < base + n2_; ++c) {
+      const double h = state_.h[c];
+      if (!(h >= h_dry_) || h <= 0) continue;
+      const double u = state_.hu[c] / h, v = state_.hv[c] / h;
+      rate = std::max(rate, lambda_max(u, h, beta_, k, g_z_[c]) / dx +
+                                lambda_max(v, h, beta_, k, g_z_[c]) / dy);
+      viscous_rate = std::max(viscous_rate, 2.0 * g_z_[c] * h * half_slope * inverse_spacing2);
+    }
+  }
+  if (rate == 0) return std::numeric_limits<double>::infinity();  // all dry: no limit
+  const double dt = config_.cfl / rate;
+  return viscous_rate > 0 ? std::min(dt, 1.0 / viscous_rate) : dt;
+}
+
+// ---- output ---------------------------------------------------------------------------------
+
+template <typename Term>
+double SpectralSolver::node_sum(Term term) const {
+  const int subdomains = subdomain_count();
+  std::vector<double> partial(static_cast<std::size_t>(subdomains));
+#pragma omp parallel for schedule(static)
+  for (int e = 0; e < subdomains; ++e) {
+    double s = 0;
+    const long base = index(e, 0, 0);
+    for (long c = base; c < base + n2_; ++c) s += term(c);
+    partial[e] = s;
+  }
+  double total = 0;
+  for (double p : partial) total += p;  // subdomain order: thread-count independent
+  return total;
+}
+
+double SpectralSolver::volume() const {
+  // V = sum_e sum_ij w_i w_j (L_x,e/2)(L_y,e/2) h_ij (section 4.4).
+  return node_sum([&](long c) { return area_[c] * state_.h[c]; });
+}
+
+runtime::Diagnostics SpectralSolver::diagnostics() const {
+  const std::vector<double>& h = state_.h;
+  const auto speed2 = [&](long c) {
+    return h[c] >= h_dry_ && h[c] > 0
+               ? (state_.hu[c] * state_.hu[c] + state_.hv[c] * state_.hv[c]) / (h[c] * h[c])
+               : 0.0;
+  };
+  const double volume = node_sum([&](long c) { return area_[c] * h[c]; });
+  const double sum_hx = node_sum([&](long c) { return area_[c] * h[c] * x_[c]; });
+  const double sum_hy = node_sum([&](long c) { return area_[c] * h[c] * y_[c]; });
+  const double sum_ke = node_sum([&](long c) { return area_[c] * h[c] * speed2(c); });
+  double max_depth = 0, max_speed2 = 0, front = config_.grid.x_min;
+  for (long c = 0; c < node_count(); ++c) {
+    max_depth = std::max(max_depth, h[c]);
+    max_speed2 = std::max(max_speed2, speed2(c));
+    if (h[c] > h_dry_) front = std::max(front, x_[c]);
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  return {{"mass", volume},
+          {"outflow", outflow_},
+          {"centroid_x", volume > 0 ? sum_hx / volume : nan},
+          {"centroid_y", volume > 0 ? sum_hy / volume : nan},
+          {"max_depth", max_depth},
+          {"max_speed", std::sqrt(max_speed2)},
+          {"kinetic_energy", 0.5 * config_.density * sum_ke},
+          {"front_x", front}};
+}
+
+io::Mesh SpectralSolver::mesh() const {
+  io::Mesh m;
+  m.centring = io::Centring::node;
+  m.field_shape = {subdomain_count(), n1_, n1_};
+  const long n = node_count();
+  m.nodes.reserve(static_cast<std::size_t>(n) * 3);
+  for (long c = 0; c < n; ++c) {
+    const auto p = config_.surface->position(x_[c], y_[c]);
+    m.nodes.insert(m.nodes.end(), p.begin(), p.end());
+  }
+  // N x N quadrilaterals per subdomain on its own (duplicated) LGL nodes; node = value index.
+  m.quads.reserve(static_cast<std::size_t>(subdomain_count()) * order_ * order_ * 4);
+  for (int e = 0; e < subdomain_count(); ++e) {
+    for (int j = 0; j < order_; ++j) {
+      for (int i = 0; i < order_; ++i) {
+        m.quads.insert(m.quads.end(), {index(e, i, j), index(e, i + 1, j), index(e, i + 1, j + 1),
+                                       index(e, i, j + 1)});
+      }
+    }
+  }
+  m.x = x_;
+  m.y = y_;
+  return m;
+}
+
+std::vector<runtime::Field> SpectralSolver::fields() const {
+  const std::size_t n = state_.h.size();
+  std::vector<double> u(n), v(n);
+  for (std::size_t c = 0; c < n; ++c) {
+    const double h = state_.h[c];
+    const bool wet = h >= h_dry_ && h > 0;
+    u[c] = wet ? state_.hu[c] / h : 0.0;
+    v[c] = wet ? state_.hv[c] / h : 0.0;
+  }
+  return {{"depth", "m", state_.h},
+          {"velocity_x", "m/s", std::move(u)},
+          {"velocity_y", "m/s", std::move(v)},
+          {"momentum_x", "m^2/s", state_.hu},
+          {"momentum_y", "m^2/s", state_.hv}};
+}
+
+bool SpectralSolver::state_is_finite() const {
+  const auto finite = [](const std::vector<double>& a) {
+    return std::all_of(a.begin(), a.end(), [](double x) { return std::isfinite(x); });
+  };
+  return finite(state_.h) && finite(state_.hu) && finite(state_.hv);
+}
+
+}  // namespace debris::shallow::smpm

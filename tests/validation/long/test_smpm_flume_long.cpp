@@ -1,0 +1,173 @@
+// Long validation: the Denlinger & Iverson flume at the dissertation's resolution
+// (physics/depth-integrated.md sections 6, 8): SMPM N = 8 on 108 x 18 subdomains (157,464
+// nodes) to 1.5 s, slip / no-slip side walls x constant / regularised k, and a beta sweep;
+// compared with the HLLC finite-volume solver on 972 x 162 cells (the same unknowns).
+// Prints the centroid trajectory, the front and the width-averaged depth profiles at
+// t = 0.10, 0.32, 0.53, 0.93, 1.50 s. Label `long`. DEBRIS_FLUME_END_TIME=<s> shortens the
+// runs (a smoke test of the set-up).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "../smpm_helpers.hpp"
+
+namespace {
+using namespace debris;
+using namespace debris::test;
+using shallow::BoundaryType;
+using shallow::EarthPressureMode;
+
+constexpr double kTimes[] = {0.10, 0.32, 0.53, 0.93, 1.50};
+constexpr int kProfilePoints = 108;  // width-averaged h at x = 0.005, 0.015, ..., 1.075 m
+
+double end_time() {
+  const char* env = std::getenv("DEBRIS_FLUME_END_TIME");
+  return env ? std::atof(env) : 1.5;
+}
+
+// ID2 wedge behind the gate at x_g = 0.10 m (section 6).
+double id2_depth(double x) {
+  const double d = 0.10 - x;
+  return (d >= 0 && d <= 0.06895) ? 0.04207255 * (1.0 - d / 0.06895) : 0.0;
+}
+
+struct Variant {
+  BoundaryType walls;
+  EarthPressureMode mode;
+  double beta;
+  std::string label;
+};
+
+shallow::Config flume(const Variant& v) {
+  shallow::Config c = base_config(terrain::curved_flume(rad(31.4), 0.40, 0.06), 0, 1.08, 0, 0.18,
+                                  972, 162);
+  c.smpm.order = 8;
+  c.smpm.subdomains_x = 108;
+  c.smpm.subdomains_y = 18;
+  c.internal_friction = rad(40);
+  c.bed_friction = rad(29);
+  c.earth_pressure.mode = v.mode;
+  c.earth_pressure.divergence_scale = 0.086;  // section 6: 0.01 U_ref / L_ref
+  c.beta = v.beta;
+  c.dry_depth = 4.2e-7;  // section 6: 1e-5 h_max(0)
+  c.boundaries.y_min = c.boundaries.y_max = v.walls;
+  set_depth(c, [](double x, double) { return id2_depth(x); });
+  return c;
+}
+
+// Width-averaged depth int h dy / W on the profile points: SMPM by its polynomial on the
+// y-GLL nodes of every y-subdomain, FV by the cell column.
+std::vector<double> profile(const shallow::smpm::SpectralSolver& s) {
+  const SmpmSampler sample(s);
+  const auto& fy = s.faces_y();
+  const auto& xi = s.basis().nodes;
+  const auto& w = s.basis().weights;
+  std::vector<double> p(kProfilePoints);
+  for (int k = 0; k < kProfilePoints; ++k) {
+    const double x = 0.005 + 0.01 * k;
+    double sum = 0;
+    for (std::size_t e = 0; e + 1 < fy.size(); ++e) {
+      const double half = 0.5 * (fy[e + 1] - fy[e]);
+      for (std::size_t j = 0; j < xi.size(); ++j) {
+        sum += w[j] * half * sample(s.depth(), x, fy[e] + (xi[j] + 1) * half);
+      }
+    }
+    p[k] = sum / (fy.back() - fy.front());
+  }
+  return p;
+}
+
+std::vector<double> profile(const shallow::fv::FiniteVolumeSolver& f) {
+  std::vector<double> p(kProfilePoints);
+  for (int k = 0; k < kProfilePoints; ++k) {
+    const int i = std::min(f.cells_x() - 1, static_cast<int>((0.005 + 0.01 * k) / f.dx()));
+    double sum = 0;
+    for (int j = 0; j < f.cells_y(); ++j) sum += f.depth()[j * f.cells_x() + i];
+    p[k] = sum / f.cells_y();
+  }
+  return p;
+}
+
+void print_state(const char* solver, const runtime::Simulation& s) {
+  std::printf("  %s t = %.2f s: centroid_x %.4f m, centroid_y %.4f m, front_x %.4f m, "
+              "max_depth %.4f m, max_speed %.3e m/s, mass %.10e, steps %ld\n",
+              solver, s.time(), diagnostic(s, "centroid_x"), diagnostic(s, "centroid_y"),
+              diagnostic(s, "front_x"), diagnostic(s, "max_depth"), diagnostic(s, "max_speed"),
+              diagnostic(s, "mass"), s.step_count());
+}
+
+void print_profiles(const std::vector<double>& a, const std::vector<double>& b) {
+  double num = 0, den = 0;
+  std::printf("  x (m)   h_smpm (m)   h_fv (m)\n");
+  for (int k = 0; k < kProfilePoints; ++k) {
+    if (a[k] > 0 || b[k] > 0) std::printf("  %.3f  %.5e  %.5e\n", 0.005 + 0.01 * k, a[k], b[k]);
+    num += (a[k] - b[k]) * (a[k] - b[k]);
+    den += b[k] * b[k];
+  }
+  std::printf("  E_2(SMPM vs FV) = %.3e\n", den > 0 ? std::sqrt(num / den) : 0.0);
+}
+
+void run_variant(const Variant& v) {
+  const shallow::Config config = flume(v);
+  shallow::smpm::SpectralSolver s(config);
+  const double t_end = end_time();
+  const double dt0 = s.stable_time_step();
+  std::printf("flume %s: %s, first dt %.3e s (~%.0f steps to %.2f s)\n", v.label.c_str(),
+              s.summary().c_str(), dt0, t_end / dt0, t_end);
+  if (t_end / dt0 > 1e5) {
+    // The regularised k's viscous limit on the LGL spacing (dt ~ 2e-8 s here, 8e7 steps to
+    // 1.5 s) makes the run infeasible; see the report.
+    GTEST_SKIP() << "first dt " << dt0 << " s: more than 1e5 steps (viscous limit of k(div))";
+  }
+  shallow::fv::FiniteVolumeSolver fv(config);
+  const double v0 = s.volume(), fv0 = fv.volume();
+  double worst = 0, min_h = 0;
+  std::vector<double> times;
+  for (double t : kTimes) {
+    if (t <= t_end + 1e-12) times.push_back(t);
+  }
+  if (times.empty() || times.back() < t_end - 1e-12) times.push_back(t_end);
+  for (double t : times) {
+    run_sim_to(s, t, [&] {
+      worst = std::max(worst, std::abs(s.volume() - v0) / v0);
+      min_h = std::min(min_h, min_of(s.depth()));
+    });
+    run_sim_to(fv, t);
+    print_state("SMPM", s);
+    print_state("FV  ", fv);
+    print_profiles(profile(s), profile(fv));
+  }
+  std::printf("  SMPM max relative mass error %.2e, FV %.2e, SMPM negative means %ld\n", worst,
+              std::abs(fv.volume() - fv0) / fv0, s.negative_mean_count());
+  ASSERT_TRUE(s.state_is_finite());
+  EXPECT_GE(min_h, 0.0);
+  EXPECT_LE(worst, 1e-12);
+  EXPECT_GT(diagnostic(s, "centroid_x"), 0.077);  // it slides downslope
+}
+
+TEST(SmpmFlumeLong, SlipWallsConstantK) {
+  run_variant({BoundaryType::slip_wall, EarthPressureMode::constant, 1.0, "slip, k = 1"});
+}
+TEST(SmpmFlumeLong, NoSlipWallsConstantK) {
+  run_variant({BoundaryType::no_slip_wall, EarthPressureMode::constant, 1.0, "no-slip, k = 1"});
+}
+TEST(SmpmFlumeLong, SlipWallsRegularisedK) {
+  run_variant({BoundaryType::slip_wall, EarthPressureMode::regularised, 1.0, "slip, tanh k"});
+}
+TEST(SmpmFlumeLong, NoSlipWallsRegularisedK) {
+  run_variant({BoundaryType::no_slip_wall, EarthPressureMode::regularised, 1.0, "no-slip, tanh k"});
+}
+TEST(SmpmFlumeLong, BetaSweep) {
+  for (double beta : {1.0, 5.0 / 4.0, 4.0 / 3.0}) {
+    SCOPED_TRACE(beta);
+    run_variant({BoundaryType::slip_wall, EarthPressureMode::constant, beta,
+                 "slip, k = 1, beta = " + std::to_string(beta)});
+  }
+}
+
+}  // namespace
