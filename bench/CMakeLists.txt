@@ -14,3 +14,7 @@ add_dependencies(bench_service debrisd)
 add_executable(bench_smpm bench_smpm.cpp)
 target_compile_options(bench_smpm PRIVATE ${DEBRIS_WARNINGS})
 target_link_libraries(bench_smpm PRIVATE debris benchmark::benchmark)
+
+add_executable(bench_accuracy bench_accuracy.cpp)
+target_compile_options(bench_accuracy PRIVATE ${DEBRIS_WARNINGS})
+target_link_libraries(bench_accuracy PRIVATE debris)

@@ -3,6 +3,8 @@
 #include <omp.h>
 
 #include <atomic>
+#include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "client.hpp"
@@ -284,5 +286,34 @@ TEST(Service, ErrorsListingAndDeletion) {
   EXPECT_EQ(code_of([&] { c.get(done.id()); }), grpc::StatusCode::NOT_FOUND);
   EXPECT_FALSE(std::filesystem::exists(done.result_dir()));
   EXPECT_TRUE(daemon.alive());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Service, SpectralRunThroughTheDaemon) {
+  const auto dir = test_support::fresh_dir("service_smpm");
+  test_support::DaemonProcess daemon(dir / "data");
+  client::Client c(daemon.address());
+  auto s = scenario::load_scenario_file(std::filesystem::path(DEBRIS_SOURCE_DIR) /
+                                        "examples/flume_smpm.json");
+  s.set_end_time(0.05);
+  s.set_output_interval(0.05);
+  s.clear_output_times();
+  auto* smpm = s.mutable_shallow()->mutable_numerics()->mutable_smpm();
+  smpm->set_subdomains_x(27);
+  smpm->set_subdomains_y(3);
+  EXPECT_NE(c.validate(s).summary().find("smpm"), std::string::npos);
+  const auto run = c.submit(s);
+  const auto final = wait_final(c, run.id());
+  ASSERT_EQ(final.state(), v1::SUCCEEDED) << final.message();
+  // Nodal fields come as (subdomains, N + 1, N + 1).
+  const auto snapshot = c.read_snapshot(run.id(), -1, {"depth"});
+  EXPECT_EQ(snapshot.shape, (std::vector<long>{81, 9, 9}));
+  ASSERT_EQ(snapshot.fields.size(), 1u);
+  EXPECT_EQ(snapshot.fields[0].values.size(), 81u * 81u);
+  std::ifstream xdmf(final.result_dir() + "/result.xdmf");
+  std::stringstream text;
+  text << xdmf.rdbuf();
+  EXPECT_NE(text.str().find("Center=\"Node\""), std::string::npos);
+  EXPECT_NE(text.str().find("NumberOfElements=\"5184\""), std::string::npos);  // 81 x 8 x 8
   std::filesystem::remove_all(dir);
 }
