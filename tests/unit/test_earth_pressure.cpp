@@ -66,15 +66,15 @@ TEST(EarthPressure, ModesAndLimits) {
   EXPECT_EQ(c.k_max(), 1.0);
 
   const EarthPressure sw(mode(EarthPressureMode::active_passive), pi, pb);
-  EXPECT_EQ(sw.coefficient(0.2, 1.0), ka);    // extending
-  EXPECT_EQ(sw.coefficient(-0.2, 1.0), kp);   // compressing
-  EXPECT_EQ(sw.coefficient(0.05, 1.0), km);   // dead band
-  EXPECT_EQ(sw.coefficient(-0.1, 1.0), km);   // |div| = eps_div is inside the band
+  EXPECT_EQ(sw.coefficient(0.2, 1.0), ka);   // extending
+  EXPECT_EQ(sw.coefficient(-0.2, 1.0), kp);  // compressing
+  EXPECT_EQ(sw.coefficient(0.05, 1.0), km);  // dead band
+  EXPECT_EQ(sw.coefficient(-0.1, 1.0), km);  // |div| = eps_div is inside the band
   EXPECT_EQ(sw.k_max(), kp);
 
   const EarthPressure reg(mode(EarthPressureMode::regularised), pi, pb);
   EXPECT_NEAR(reg.coefficient(0.0, 1.0), km, 1e-15);
-  EXPECT_NEAR(reg.coefficient(10.0, 1.0), ka, 1e-12);   // tanh(100) = 1 to round-off
+  EXPECT_NEAR(reg.coefficient(10.0, 1.0), ka, 1e-12);  // tanh(100) = 1 to round-off
   EXPECT_NEAR(reg.coefficient(-10.0, 1.0), kp, 1e-12);
   EXPECT_NEAR(reg.coefficient(0.1, 1.0), km - 0.5 * (kp - ka) * std::tanh(1.0), 1e-14);
   EXPECT_EQ(reg.k_max(), kp);

@@ -40,9 +40,9 @@ TEST(Equations, Fluxes) {
 
 TEST(Equations, BasalNormalStressIsClippedAtZero) {
   EXPECT_DOUBLE_EQ(basal_normal_stress(0.1, 2.0, 9.0, 0.0), 0.9);
-  EXPECT_DOUBLE_EQ(basal_normal_stress(0.1, 2.0, 9.0, 1.0), 0.1 * 13.0);   // concave: more
-  EXPECT_DOUBLE_EQ(basal_normal_stress(0.1, 2.0, 9.0, -1.0), 0.1 * 5.0);   // convex: less
-  EXPECT_EQ(basal_normal_stress(0.1, 4.0, 9.0, -1.0), 0.0);                // lift-off
+  EXPECT_DOUBLE_EQ(basal_normal_stress(0.1, 2.0, 9.0, 1.0), 0.1 * 13.0);  // concave: more
+  EXPECT_DOUBLE_EQ(basal_normal_stress(0.1, 2.0, 9.0, -1.0), 0.1 * 5.0);  // convex: less
+  EXPECT_EQ(basal_normal_stress(0.1, 4.0, 9.0, -1.0), 0.0);               // lift-off
 }
 
 }  // namespace

@@ -20,9 +20,9 @@ TEST(SmpmLgl, TabulatedNodesAndWeightsAtN8) {
     EXPECT_NEAR(b.weights[j], w[j], 5e-13);
     EXPECT_NEAR(b.weights[8 - j], w[j], 5e-13);
   }
-  EXPECT_NEAR(b.weights[0], 2.0 / 72.0, 1e-15);          // w_0 = 2/(N(N+1))
+  EXPECT_NEAR(b.weights[0], 2.0 / 72.0, 1e-15);         // w_0 = 2/(N(N+1))
   EXPECT_NEAR(b.min_spacing(), 0.100242004589, 5e-13);  // xi_1 - xi_0
-  EXPECT_NEAR(b.differentiation(0, 0), -18.0, 1e-12);    // -N(N+1)/4
+  EXPECT_NEAR(b.differentiation(0, 0), -18.0, 1e-12);   // -N(N+1)/4
   EXPECT_NEAR(b.differentiation(8, 8), 18.0, 1e-12);
 }
 

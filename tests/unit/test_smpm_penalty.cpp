@@ -45,7 +45,8 @@ TEST(SmpmPenalty, RusanovIsConservativeAcrossAFace) {
   EXPECT_NEAR(east.hu + west.hu, 0.0, 1e-16);
   EXPECT_NEAR(east.hv + west.hv, 0.0, 1e-16);
   // Upwind limit: lambda_max = max over both sides of |u| + sqrt(k g_z h).
-  const double lambda = std::max(1.1 + std::sqrt(0.8 * kGz * 0.4), 0.4 + std::sqrt(2.1 * kGz * 0.1));
+  const double lambda =
+      std::max(1.1 + std::sqrt(0.8 * kGz * 0.4), 0.4 + std::sqrt(2.1 * kGz * 0.1));
   EXPECT_NEAR(east.h, 0.5 * (0.44 - 0.04) - 0.5 * lambda * (0.1 - 0.4), 1e-15);
 }
 

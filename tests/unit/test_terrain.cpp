@@ -95,7 +95,8 @@ std::string error_of(const std::string& text) {
 }
 
 TEST(Terrain, AsciiGridErrors) {
-  EXPECT_EQ(error_of("ncols 3\nnrows 2\ncellsize\n"), "ascii grid: line 3: expected 'cellsize <value>'");
+  EXPECT_EQ(error_of("ncols 3\nnrows 2\ncellsize\n"),
+            "ascii grid: line 3: expected 'cellsize <value>'");
   EXPECT_EQ(error_of("ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2 3\n4 5\n"),
             "ascii grid: expected 6 values, found 5");
   EXPECT_EQ(error_of("ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\n1 2 3\n"),

@@ -7,22 +7,12 @@
 #include <cstdio>
 #include <vector>
 
+#include "analytic.hpp"
 #include "fv_helpers.hpp"
 
 namespace {
 using namespace debris;
 using namespace debris::test;
-
-constexpr double kG = 9.81;
-
-// Ritter's solution for h0 at rest behind x0 = 0 over a dry bed (section 7.1).
-double ritter_depth(double x, double t, double h0) {
-  const double c0 = std::sqrt(kG * h0);
-  if (x <= -c0 * t) return h0;
-  if (x >= 2 * c0 * t) return 0.0;
-  const double a = c0 - x / (2 * t);
-  return 4.0 / (9.0 * kG) * a * a;
-}
 
 struct RitterRun {
   double l1 = 0;        // int |h - h_exact| dx / int h_exact dx
@@ -71,12 +61,13 @@ TEST(FvRitter, ConvergesToTheAnalyticSolution) {
   for (int n : ladder) {
     runs.push_back(run_ritter(n));
     const RitterRun& r = runs.back();
-    std::printf("Ritter %4d cells: L1(h)/V = %.5f, 1e-3 h0 crossing %.4f m (exact 5.967047), "
-                "mass error %.2e\n",
-                n, r.l1, r.crossing, r.mass_error);
+    std::printf(
+        "Ritter %4d cells: L1(h)/V = %.5f, 1e-3 h0 crossing %.4f m (exact 5.967047), "
+        "mass error %.2e\n",
+        n, r.l1, r.crossing, r.mass_error);
     EXPECT_TRUE(r.finite);
-    EXPECT_GE(r.min_depth, 0.0);       // positivity at every step
-    EXPECT_LE(r.mass_error, 1e-12);    // flux form with walls: round-off only
+    EXPECT_GE(r.min_depth, 0.0);     // positivity at every step
+    EXPECT_LE(r.mass_error, 1e-12);  // flux form with walls: round-off only
   }
   for (std::size_t k = 1; k < runs.size(); ++k) {
     const double order = std::log2(runs[k - 1].l1 / runs[k].l1);
@@ -116,13 +107,14 @@ void collapse_stays_positive_and_conservative(shallow::fv::FiniteVolumeSolver& s
     finite = finite && s.state_is_finite();
   });
   EXPECT_TRUE(finite);
-  EXPECT_GE(min_h, 0.0);                              // h >= 0 after every step
+  EXPECT_GE(min_h, 0.0);                             // h >= 0 after every step
   EXPECT_LE(std::abs(s.volume() - v0) / v0, 1e-12);  // walls: round-off only
 }
 
 TEST(FvDamBreak2D, PositiveFiniteAndMassConservingForEveryKMode) {
-  for (auto mode : {shallow::EarthPressureMode::constant, shallow::EarthPressureMode::active_passive,
-                    shallow::EarthPressureMode::regularised}) {
+  for (auto mode :
+       {shallow::EarthPressureMode::constant, shallow::EarthPressureMode::active_passive,
+        shallow::EarthPressureMode::regularised}) {
     SCOPED_TRACE(static_cast<int>(mode));
     shallow::fv::FiniteVolumeSolver s(cylinder_config(40, mode));
     collapse_stays_positive_and_conservative(s);
@@ -157,8 +149,7 @@ TEST(FvDamBreak2D, BitwiseIdenticalForOneAndTwoThreads) {
   runtime::Diagnostics d[2];
   for (int t = 0; t < 2; ++t) {
     omp_set_num_threads(t + 1);
-    shallow::fv::FiniteVolumeSolver s(
-        cylinder_config(40, shallow::EarthPressureMode::regularised));
+    shallow::fv::FiniteVolumeSolver s(cylinder_config(40, shallow::EarthPressureMode::regularised));
     run_to(s, 0.15);
     h[t] = s.depth();
     hu[t] = s.momentum_x();

@@ -45,10 +45,11 @@ void run_flume(shallow::BoundaryType side_walls, const char* label, bool check_b
     centroid[n] = diagnostic(s, "centroid_x");
     front[n] = diagnostic(s, "front_x");
     speed[n] = diagnostic(s, "max_speed");
-    std::printf("  t = %.2f s: centroid_x %.4f m, centroid_y %.4f m, front_x %.4f m, "
-                "max_depth %.4f m, max_speed %.3e m/s, steps %ld\n",
-                s.time(), centroid[n], diagnostic(s, "centroid_y"), diagnostic(s, "front_x"),
-                diagnostic(s, "max_depth"), diagnostic(s, "max_speed"), s.step_count());
+    std::printf(
+        "  t = %.2f s: centroid_x %.4f m, centroid_y %.4f m, front_x %.4f m, "
+        "max_depth %.4f m, max_speed %.3e m/s, steps %ld\n",
+        s.time(), centroid[n], diagnostic(s, "centroid_y"), diagnostic(s, "front_x"),
+        diagnostic(s, "max_depth"), diagnostic(s, "max_speed"), s.step_count());
   }
   std::printf("  max relative mass error %.2e\n", worst_mass);
   ASSERT_TRUE(s.state_is_finite());
@@ -85,7 +86,7 @@ void run_flume(shallow::BoundaryType side_walls, const char* label, bool check_b
   }
 }
 
-TEST(FvFlume, SlipWallsConserveMassAndDeposit) { 
+TEST(FvFlume, SlipWallsConserveMassAndDeposit) {
   run_flume(shallow::BoundaryType::slip_wall, "slip", true);
 }
 TEST(FvFlume, NoSlipWallsConserveMassAndDeposit) {

@@ -24,20 +24,20 @@ void set_mode(shallow::Config& c, EarthPressureMode mode) {
 struct RestCase {
   const char* name;
   double slope_deg;
-  bool flat;        // uniform layer (h exact) or Gaussian pile
+  bool flat;  // uniform layer (h exact) or Gaussian pile
   double h0;
 };
 
 // (a) flat layer, horizontal; (b) uniform layer on 20 deg; (c) pile h0 = 1 cm, horizontal;
 // (d) pile h0 = 5 mm on 20 deg. phi_int = 40, delta = 30 deg, walls.
 TEST(FvRestStates, StayExactlyAtRestForEveryKMode) {
-  const RestCase cases[] = {{"a", 0, true, 0.05}, {"b", 20, true, 0.05},
-                            {"c", 0, false, 0.01}, {"d", 20, false, 0.005}};
+  const RestCase cases[] = {
+      {"a", 0, true, 0.05}, {"b", 20, true, 0.05}, {"c", 0, false, 0.01}, {"d", 20, false, 0.005}};
   for (const RestCase& rc : cases) {
     for (EarthPressureMode mode : kModes) {
       SCOPED_TRACE(testing::Message() << "case " << rc.name << " mode " << int(mode));
-      shallow::Config c = base_config(terrain::inclined_plane(rad(rc.slope_deg)), -0.5, 0.5, -0.5,
-                                      0.5, 40, 40);
+      shallow::Config c =
+          base_config(terrain::inclined_plane(rad(rc.slope_deg)), -0.5, 0.5, -0.5, 0.5, 40, 40);
       c.internal_friction = rad(40);
       c.bed_friction = rad(30);
       c.dry_depth = 1e-5 * rc.h0;
@@ -82,8 +82,8 @@ void block_stopping(double slope_deg, double t_star_expected, double travel_expe
     const double u0 = 1.0;
     s.set_state(s.depth(), std::vector<double>(s.depth().size(), 0.05 * u0),
                 std::vector<double>(s.depth().size(), 0.0));
-    const double decel = 9.81 * (std::cos(rad(slope_deg)) * std::tan(rad(30)) -
-                                 std::sin(rad(slope_deg)));
+    const double decel =
+        9.81 * (std::cos(rad(slope_deg)) * std::tan(rad(30)) - std::sin(rad(slope_deg)));
     const double t_star = u0 / decel;
     EXPECT_NEAR(t_star, t_star_expected, 1e-6);
     double travel = 0, u_prev = u0, worst = 0, dt_max = 0, t_stop = -1;
@@ -92,7 +92,7 @@ void block_stopping(double slope_deg, double t_star_expected, double travel_expe
       dt_max = std::max(dt_max, dt);
       s.advance(dt);
       const double u = s.momentum_x()[0] / s.depth()[0];
-      EXPECT_GE(u, 0.0);  // never reverses
+      EXPECT_GE(u, 0.0);                                                // never reverses
       for (double m : s.momentum_x()) EXPECT_EQ(m, s.momentum_x()[0]);  // uniform
       travel += 0.5 * (u_prev + u) * dt;
       if (s.time() < t_star) worst = std::max(worst, std::abs(u - (u0 - decel * s.time())));
@@ -102,12 +102,13 @@ void block_stopping(double slope_deg, double t_star_expected, double travel_expe
       }
       u_prev = u;
     }
-    std::printf("block %g deg mode %d: max |u - u_exact| %.1e before t*, stopped at %.4f s "
-                "(t* %.6f), travel %.6f m (exact %.6f)\n",
-                slope_deg, int(mode), worst, t_stop, t_star, travel, travel_expected);
+    std::printf(
+        "block %g deg mode %d: max |u - u_exact| %.1e before t*, stopped at %.4f s "
+        "(t* %.6f), travel %.6f m (exact %.6f)\n",
+        slope_deg, int(mode), worst, t_stop, t_star, travel, travel_expected);
     EXPECT_LE(worst, 1e-12);  // SSP-RK2 is exact for constant deceleration: round-off only
     EXPECT_GE(t_stop, t_star);
-    EXPECT_LE(t_stop, t_star + 2 * dt_max);  // at most two steps after t*
+    EXPECT_LE(t_stop, t_star + 2 * dt_max);             // at most two steps after t*
     EXPECT_NEAR(travel, travel_expected, u0 * dt_max);  // section 7.4: within u0 dt
   }
 }
@@ -153,9 +154,10 @@ TEST(FvLakeAtRest, WellBalancedOverAPartlyEmergedBump) {
         if (h > 0) deta = std::max(deta, std::abs(h + b - eta0));
       }
     }
-    std::printf("lake at rest mode %d: %ld steps, %d dry cells, max |hu| %.1e m^2/s, "
-                "max |eta - eta0| %.1e m\n",
-                int(mode), s.step_count(), dry, m, deta);
+    std::printf(
+        "lake at rest mode %d: %ld steps, %d dry cells, max |hu| %.1e m^2/s, "
+        "max |eta - eta0| %.1e m\n",
+        int(mode), s.step_count(), dry, m, deta);
     // Round-off accumulated over ~300 steps; an unbalanced bed source gives ~1e-3.
     EXPECT_LE(m, 1e-12);
     EXPECT_LE(deta, 1e-12);

@@ -20,8 +20,8 @@ using namespace debris::test;
 constexpr double kH0 = 0.1, kEnd = 0.1;
 
 shallow::Config wave_config(int order, int subdomains, double filter_strength) {
-  shallow::Config c = smpm_config(terrain::inclined_plane(0.0), 0, 1, 0, 1, order, subdomains,
-                                  subdomains);
+  shallow::Config c =
+      smpm_config(terrain::inclined_plane(0.0), 0, 1, 0, 1, order, subdomains, subdomains);
   c.dry_depth = 1e-5 * kH0;
   c.smpm.filter_order = 16;
   c.smpm.filter_strength = filter_strength;

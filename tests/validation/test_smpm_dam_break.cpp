@@ -6,22 +6,14 @@
 #include <cstdio>
 #include <vector>
 
+#include "analytic.hpp"
 #include "smpm_helpers.hpp"
 
 namespace {
 using namespace debris;
 using namespace debris::test;
 
-constexpr double kG = 9.81, kH0 = 1.0, kEnd = 1.0;
-
-// Ritter's solution for h0 at rest behind x0 = 0 over a dry bed (section 7.1).
-double ritter_depth(double x, double t) {
-  const double c0 = std::sqrt(kG * kH0);
-  if (x <= -c0 * t) return kH0;
-  if (x >= 2 * c0 * t) return 0.0;
-  const double a = c0 - x / (2 * t);
-  return 4.0 / (9.0 * kG) * a * a;
-}
+constexpr double kH0 = 1.0, kEnd = 1.0;
 
 // Relative L1 error int |h - h_exact| dx / int h_exact dx by the midpoint rule on a fine
 // uniform grid (20000 points on [-10, 10]), so piecewise-constant cells and polynomials are
@@ -32,7 +24,7 @@ double relative_l1(Depth depth) {
   const double dx = 20.0 / samples;
   double err = 0, ref = 0;
   for (int s = 0; s < samples; ++s) {
-    const double x = -10 + (s + 0.5) * dx, exact = ritter_depth(x, kEnd);
+    const double x = -10 + (s + 0.5) * dx, exact = ritter_depth(x, kEnd, kH0);
     err += std::abs(depth(x) - exact);
     ref += exact;
   }
@@ -40,8 +32,8 @@ double relative_l1(Depth depth) {
 }
 
 shallow::Config ritter_config(int order, int subdomains) {
-  shallow::Config c = smpm_config(terrain::inclined_plane(0.0), -10, 10, 0, 0.5, order,
-                                  subdomains, 1);
+  shallow::Config c =
+      smpm_config(terrain::inclined_plane(0.0), -10, 10, 0, 0.5, order, subdomains, 1);
   c.dry_depth = 1e-5 * kH0;
   set_depth(c, [](double x, double) { return x < 0 ? kH0 : 0.0; });
   return c;
@@ -103,9 +95,10 @@ TEST(SmpmRitter, ConvergesAndMatchesFiniteVolumeAtEqualDegreesOfFreedom) {
   const SmpmRitter coarse = run_smpm_ritter(8, 20), base = run_smpm_ritter(8, 40);
   const double fv = fv_ritter_l1(360);
   for (const auto& [label, r] : {std::pair{"20", coarse}, std::pair{"40", base}}) {
-    std::printf("Ritter SMPM N = 8, %s subdomains: L1(h)/V = %.5f, 1e-3 h0 crossing %.4f m "
-                "(exact 5.967047, node spacing %.4f), mass error %.2e, %ld steps\n",
-                label, r.l1, r.crossing, r.spacing, r.mass_error, r.steps);
+    std::printf(
+        "Ritter SMPM N = 8, %s subdomains: L1(h)/V = %.5f, 1e-3 h0 crossing %.4f m "
+        "(exact 5.967047, node spacing %.4f), mass error %.2e, %ld steps\n",
+        label, r.l1, r.crossing, r.spacing, r.mass_error, r.steps);
     EXPECT_TRUE(r.finite);
     EXPECT_GE(r.min_depth, 0.0);     // h >= 0 after every step
     EXPECT_LE(r.mass_error, 1e-12);  // walls: round-off only
@@ -117,6 +110,10 @@ TEST(SmpmRitter, ConvergesAndMatchesFiniteVolumeAtEqualDegreesOfFreedom) {
   // 0.00337 (40), 0.00199 (80 subdomains); HLLC 0.00332 (320), 0.00295 (360), 0.00147 (720
   // cells). At equal unknowns SMPM does NOT beat HLLC on Ritter: it is ~14 % worse, its thin
   // tip (h < 0.02 m, x > 4.8 m) lagging with u ~ 4.5 instead of 5.5 m/s (see the report).
+  // The near-dry velocity desingularisation (eps = 30 h_dry = 3e-4 h0) does not change
+  // this: 0.00620 (20), 0.00352 (40), order 0.814, crossings 5.887 / 5.519 m, with 388 / 531
+  // steps instead of 698 / 639 (the lag is the filtered, limited tip, not spurious near-dry
+  // speeds).
   // Frozen as: within 20 % of HLLC at 360 cells.
   EXPECT_LT(base.l1, 1.2 * fv);
   EXPECT_LT(base.l1, 1e-2);  // section 7.1

@@ -15,9 +15,10 @@ using namespace debris;
 using namespace debris::test;
 using shallow::BoundaryType;
 
-shallow::Config cylinder_config(int subdomains, BoundaryType walls, shallow::EarthPressureMode mode) {
-  shallow::Config c = smpm_config(terrain::inclined_plane(0.0), -0.5, 0.5, -0.5, 0.5, 8,
-                                  subdomains, subdomains);
+shallow::Config cylinder_config(int subdomains, BoundaryType walls,
+                                shallow::EarthPressureMode mode) {
+  shallow::Config c =
+      smpm_config(terrain::inclined_plane(0.0), -0.5, 0.5, -0.5, 0.5, 8, subdomains, subdomains);
   c.internal_friction = rad(40);
   c.bed_friction = rad(25);
   c.earth_pressure.mode = mode;
@@ -30,8 +31,8 @@ shallow::Config cylinder_config(int subdomains, BoundaryType walls, shallow::Ear
 
 // ID2 wedge on the default flume, coarse (section 6); constant k = 1.
 shallow::Config flume_config(int sub_x, int sub_y, BoundaryType side_walls) {
-  shallow::Config c = smpm_config(terrain::curved_flume(rad(31.4), 0.40, 0.06), 0, 1.08, 0, 0.18,
-                                  8, sub_x, sub_y);
+  shallow::Config c =
+      smpm_config(terrain::curved_flume(rad(31.4), 0.40, 0.06), 0, 1.08, 0, 0.18, 8, sub_x, sub_y);
   c.internal_friction = rad(40);
   c.bed_friction = rad(29);
   c.dry_depth = 4.2e-7;
@@ -63,9 +64,9 @@ MassRun run_checking_mass(shallow::smpm::SpectralSolver& s, double t_end) {
 
 void expect_conservative(const MassRun& r) {
   EXPECT_TRUE(r.finite);
-  EXPECT_GE(r.min_h, 0.0);               // h >= 0 at every node after every step
-  EXPECT_LE(r.worst_mass, 1e-12);        // section 7.4
-  EXPECT_EQ(r.negative_means, 0);        // section 4.4: hbar >= 0 under the time-step rule
+  EXPECT_GE(r.min_h, 0.0);         // h >= 0 at every node after every step
+  EXPECT_LE(r.worst_mass, 1e-12);  // section 7.4
+  EXPECT_EQ(r.negative_means, 0);  // section 4.4: hbar >= 0 under the time-step rule
 }
 
 TEST(SmpmMass, CylinderCollapseConservesMassAndStaysPositive) {
@@ -75,10 +76,11 @@ TEST(SmpmMass, CylinderCollapseConservesMassAndStaysPositive) {
       shallow::smpm::SpectralSolver s(
           cylinder_config(subdomains, walls, shallow::EarthPressureMode::active_passive));
       const MassRun r = run_checking_mass(s, 0.3);
-      std::printf("SMPM cylinder %s, walls %d: %ld steps, max mass error %.2e, min h %.1e, "
-                  "front_x %.3f m\n",
-                  s.summary().c_str(), int(walls), s.step_count(), r.worst_mass, r.min_h,
-                  diagnostic(s, "front_x"));
+      std::printf(
+          "SMPM cylinder %s, walls %d: %ld steps, max mass error %.2e, min h %.1e, "
+          "front_x %.3f m\n",
+          s.summary().c_str(), int(walls), s.step_count(), r.worst_mass, r.min_h,
+          diagnostic(s, "front_x"));
       expect_conservative(r);
       EXPECT_GT(diagnostic(s, "front_x"), 0.3);  // it did collapse outward
     }
@@ -90,10 +92,11 @@ TEST(SmpmMass, CoarseFlumeConservesMassWithSlipAndNoSlipWalls) {
     SCOPED_TRACE(int(walls));
     shallow::smpm::SpectralSolver s(flume_config(54, 2, walls));
     const MassRun r = run_checking_mass(s, 0.15);
-    std::printf("SMPM flume %s, side walls %d: %ld steps, max mass error %.2e, centroid_x "
-                "%.4f m, front_x %.4f m\n",
-                s.summary().c_str(), int(walls), s.step_count(), r.worst_mass,
-                diagnostic(s, "centroid_x"), diagnostic(s, "front_x"));
+    std::printf(
+        "SMPM flume %s, side walls %d: %ld steps, max mass error %.2e, centroid_x "
+        "%.4f m, front_x %.4f m\n",
+        s.summary().c_str(), int(walls), s.step_count(), r.worst_mass, diagnostic(s, "centroid_x"),
+        diagnostic(s, "front_x"));
     expect_conservative(r);
     EXPECT_GT(diagnostic(s, "centroid_x"), 0.077);  // it slides downslope
   }
@@ -118,6 +121,37 @@ TEST(SmpmMass, OutflowVolumeBalancesTheMassLost) {
   EXPECT_LE(std::abs(s.volume() + out - v0) / v0, 1e-12);
 }
 
+TEST(SmpmMass, LayerWithThinningRearEdgeSlidesOffA35DegreeSlope) {
+  // As above, but the layer thins linearly to zero at the upslope wall, so that its rear edge
+  // spreads out into near-dry nodes (h just above h_dry): without the near-dry velocity
+  // desingularisation u = hu/h grew there until dt collapsed.
+  shallow::Config c = smpm_config(terrain::inclined_plane(rad(35)), 0, 1, 0, 0.25, 6, 4, 1);
+  c.bed_friction = rad(20);
+  c.internal_friction = rad(30);
+  c.dry_depth = 1e-7;
+  c.boundaries.x_max = BoundaryType::outflow;
+  set_depth(c, [](double x, double) { return 0.02 * x; });
+  shallow::smpm::SpectralSolver s(c);
+  const double v0 = s.volume(), dt0 = s.stable_time_step();
+  double min_dt = dt0, max_speed = 0;
+  run_sim_to(s, 0.3, [&] {
+    ASSERT_TRUE(s.state_is_finite());
+    min_dt = std::min(min_dt, s.stable_time_step());
+    max_speed = std::max(max_speed, diagnostic(s, "max_speed"));
+  });
+  const double out = s.outflow_volume();
+  std::printf(
+      "SMPM thinning layer: %ld steps (first dt %.2e s, min dt %.2e s), max_speed %.3f "
+      "m/s, outflow %.3e of V0, balance error %.2e\n",
+      s.step_count(), dt0, min_dt, max_speed, out / v0, std::abs(s.volume() + out - v0) / v0);
+  // The layer accelerates at g (sin 35 - cos 35 tan 20) = 2.70 m/s^2: u <= 0.81 m/s at 0.3 s.
+  // Without the desingularisation: max_speed 8.09 m/s at the rear edge, min dt 0.099 dt0.
+  EXPECT_LT(max_speed, 1.0);
+  EXPECT_GT(min_dt, 0.5 * dt0);
+  EXPECT_GT(out, 0.1 * v0);
+  EXPECT_LE(std::abs(s.volume() + out - v0) / v0, 1e-12);
+}
+
 TEST(SmpmThreads, BitwiseIdenticalForOneAndTwoThreads) {
   const int saved = omp_get_max_threads();
   std::vector<double> h[2], hu[2], hv[2];
@@ -125,8 +159,8 @@ TEST(SmpmThreads, BitwiseIdenticalForOneAndTwoThreads) {
   double dt[2];
   for (int t = 0; t < 2; ++t) {
     omp_set_num_threads(t + 1);
-    shallow::smpm::SpectralSolver s(cylinder_config(
-        4, BoundaryType::no_slip_wall, shallow::EarthPressureMode::active_passive));
+    shallow::smpm::SpectralSolver s(
+        cylinder_config(4, BoundaryType::no_slip_wall, shallow::EarthPressureMode::active_passive));
     run_sim_to(s, 0.1);
     h[t] = s.depth();
     hu[t] = s.momentum_x();

@@ -60,10 +60,11 @@ TEST(SmpmParabolicCap, CentreHalfLengthAndDepthMatchTheClosedForm) {
     const double err_x = std::abs(m.centre - e.dx) / e.dx;
     const double err_l = std::abs(m.half_length - e.s * kL0) / (e.s * kL0);
     const double err_h = std::abs(m.max_depth - e.h_max) / e.h_max;
-    std::printf("SMPM cap s = %.1f (t = %.6f s, %ld steps): x_c %.6f (exact %.6f, rel err %.2e), "
-                "L %.6f (exact %.6f, %.2e), h_max %.6f (exact %.6f, %.2e)\n",
-                e.s, s.time(), s.step_count(), m.centre, e.dx, err_x, m.half_length, e.s * kL0,
-                err_l, m.max_depth, e.h_max, err_h);
+    std::printf(
+        "SMPM cap s = %.1f (t = %.6f s, %ld steps): x_c %.6f (exact %.6f, rel err %.2e), "
+        "L %.6f (exact %.6f, %.2e), h_max %.6f (exact %.6f, %.2e)\n",
+        e.s, s.time(), s.step_count(), m.centre, e.dx, err_x, m.half_length, e.s * kL0, err_l,
+        m.max_depth, e.h_max, err_h);
     EXPECT_LE(err_x, 0.005);  // section 7.2: 0.5 % (the brief asks 1 %; measured <= 1.4e-4)
     EXPECT_LE(err_l, 0.005);  // measured <= 7.7e-4
     EXPECT_LE(err_h, 0.005);  // measured <= 1e-5

@@ -22,8 +22,8 @@ struct RestCase {
 // (a) flat layer, horizontal; (b) uniform layer on 20 deg; (c) pile h0 = 1 cm, horizontal;
 // (d) pile h0 = 5 mm on 20 deg. phi_int = 40, delta = 30 deg, walls, N = 8 on 4 x 4, 1 s.
 TEST(SmpmRestStates, StayExactlyAtRestForEveryKMode) {
-  const RestCase cases[] = {{"a", 0, true, 0.05}, {"b", 20, true, 0.05},
-                            {"c", 0, false, 0.01}, {"d", 20, false, 0.005}};
+  const RestCase cases[] = {
+      {"a", 0, true, 0.05}, {"b", 20, true, 0.05}, {"c", 0, false, 0.01}, {"d", 20, false, 0.005}};
   for (const RestCase& rc : cases) {
     for (EarthPressureMode mode : {EarthPressureMode::constant, EarthPressureMode::active_passive,
                                    EarthPressureMode::regularised}) {
@@ -52,9 +52,10 @@ TEST(SmpmRestStates, StayExactlyAtRestForEveryKMode) {
       for (std::size_t n = 0; n < h_start.size(); ++n) {
         dh = std::max(dh, std::abs(s.depth()[n] - h_start[n]));
       }
-      std::printf("SMPM rest %s mode %d: %ld steps, max |m| %.1e, max |h - h0| %.2e m, "
-                  "max_speed %.1e\n",
-                  rc.name, int(mode), s.step_count(), max_m, dh, diagnostic(s, "max_speed"));
+      std::printf(
+          "SMPM rest %s mode %d: %ld steps, max |m| %.1e, max |h - h0| %.2e m, "
+          "max_speed %.1e\n",
+          rc.name, int(mode), s.step_count(), max_m, dh, diagnostic(s, "max_speed"));
       EXPECT_EQ(max_m, 0.0);  // section 7.4: u = 0 exactly
       EXPECT_EQ(diagnostic(s, "max_speed"), 0.0);
       EXPECT_LE(std::abs(s.volume() - v0) / v0, 1e-12);

@@ -90,8 +90,9 @@ void average_interfaces(const InterfaceGrid& g, ConstFields s, Fields t, int e) 
       if (i != 0 && i != n && j != 0 && j != n) continue;  // interior node
       // Neighbours across the x face and the y face this node lies on (-1 if none).
       const int nx = i == 0 ? (ex > 0 ? e - 1 : -1) : i == n ? (ex < g.sub_x - 1 ? e + 1 : -1) : -1;
-      const int ny = j == 0 ? (ey > 0 ? e - g.sub_x : -1)
-                            : j == n ? (ey < g.sub_y - 1 ? e + g.sub_x : -1) : -1;
+      const int ny = j == 0   ? (ey > 0 ? e - g.sub_x : -1)
+                     : j == n ? (ey < g.sub_y - 1 ? e + g.sub_x : -1)
+                              : -1;
       if (nx >= 0 && ny >= 0) {
         average_corner(g, s, t, e, i, j);
       } else if (nx >= 0) {

@@ -54,8 +54,7 @@ double legendre(int n, double x) { return legendre_pair(n, x).first; }
 
 LglBasis lgl_basis(int order) {
   if (order < 1 || order > 64) {
-    throw std::invalid_argument("LGL basis: order must lie in 1..64, got " +
-                                std::to_string(order));
+    throw std::invalid_argument("LGL basis: order must lie in 1..64, got " + std::to_string(order));
   }
   const int n = order;
   LglBasis b;
@@ -96,8 +95,10 @@ Eigen::MatrixXd interpolation_matrix(const std::vector<double>& nodes,
     int exact = -1;
     double denominator = 0;
     for (int j = 0; j < n; ++j) {
-      if (x == nodes[j]) exact = j;
-      else denominator += lambda[j] / (x - nodes[j]);
+      if (x == nodes[j])
+        exact = j;
+      else
+        denominator += lambda[j] / (x - nodes[j]);
     }
     if (exact >= 0) {
       m(static_cast<Eigen::Index>(p), exact) = 1.0;

@@ -16,13 +16,12 @@
 #include "debris/shallow/smpm/filter.hpp"
 #include "debris/shallow/smpm/interfacial_averaging.hpp"
 #include "debris/shallow/smpm/limiter.hpp"
+#include "debris/shallow/smpm/velocity.hpp"
 
 namespace debris::shallow::smpm {
 namespace {
 
-[[noreturn]] void invalid(const std::string& what) {
-  throw std::invalid_argument("SMPM: " + what);
-}
+[[noreturn]] void invalid(const std::string& what) { throw std::invalid_argument("SMPM: " + what); }
 
 const Config& validated(const Config& c) {
   const GridConfig& g = c.grid;
@@ -31,7 +30,8 @@ const Config& validated(const Config& c) {
   if (s.order < 2 || s.order > 16) {
     invalid("order (polynomial degree N) must lie in 2..16, got " + std::to_string(s.order));
   }
-  if (s.subdomains_x < 1 || s.subdomains_y < 1) invalid("subdomains_x and subdomains_y must be >= 1");
+  if (s.subdomains_x < 1 || s.subdomains_y < 1)
+    invalid("subdomains_x and subdomains_y must be >= 1");
   if (!(s.filter_order >= 1)) invalid("filter_order must be >= 1");
   if (!(s.filter_strength >= 0) || !std::isfinite(s.filter_strength)) {
     invalid("filter_strength must be finite and >= 0");
@@ -61,8 +61,8 @@ std::vector<double> uniform_faces(double lo, double hi, int count) {
 // A face node sees the geometry and the initial data of its own subdomain: sample a hair
 // inside it, so that jumps placed on interfaces (kappa on the flume, a dam) are one-sided.
 double inside(double x, int i, int n, double length) {
-  const double hair = std::max(1e-13 * length, 8.0 * std::numeric_limits<double>::epsilon() *
-                                                   std::abs(x));
+  const double hair =
+      std::max(1e-13 * length, 8.0 * std::numeric_limits<double>::epsilon() * std::abs(x));
   return i == 0 ? x + hair : i == n ? x - hair : x;
 }
 
@@ -74,6 +74,15 @@ constexpr std::array<std::pair<double, double>, 4> kRk43 = {
 // (Shu & Osher 1988; section 4.3).
 constexpr std::array<std::pair<double, double>, 3> kRk3 = {
     {{0.0, 1.0}, {0.75, 1.0}, {1.0 / 3.0, 1.0}}};
+
+// Depth scale eps of the near-dry velocity desingularisation (node_velocity), in units of
+// h_dry: eps = 30 h_dry = 3e-4 h_max(0) at the default h_dry = 1e-5 h_max(0). Measured: the
+// spurious speeds reach up to ~3-10 h_dry (flume smoke run, 0.02 s: max_speed 16 m/s at
+// eps = 0, 19.6 at 3 h_dry, 0.75 at 10 h_dry), so 30 h_dry leaves a factor 3; and it stays
+// below the 1e-3 h0 front level, where u stays exactly hu/h (Ritter's tip).
+// It is at least 3e-4 h_max(0) where a smaller h_dry is configured.
+constexpr double kDesingularisationDepth = 30.0;
+constexpr double kDesingularisationFraction = 3e-4;
 
 }  // namespace
 
@@ -88,6 +97,7 @@ SpectralSolver::SpectralSolver(const Config& config)
       sub_y_(config.smpm.subdomains_y),
       tan_delta_(std::tan(config.bed_friction)),
       h_dry_(config.dry_depth),
+      eps_(kDesingularisationDepth * config.dry_depth),
       beta_(config.beta),
       needs_divergence_(config.earth_pressure.mode != EarthPressureMode::constant),
       constant_k_(config.earth_pressure.mode == EarthPressureMode::constant &&
@@ -145,6 +155,8 @@ SpectralSolver::SpectralSolver(const Config& config)
       }
     }
   }
+  const double h_max0 = *std::max_element(state_.h.begin(), state_.h.end());
+  eps_ = std::max(eps_, kDesingularisationFraction * h_max0);
 }
 
 std::string SpectralSolver::summary() const {
@@ -180,17 +192,21 @@ SpectralSolver::FaceInfo SpectralSolver::face(int e, int f) const {
 
 long SpectralSolver::face_node(int e, int f, int t) const {
   switch (f) {
-    case 0: return index(e, 0, t);
-    case 1: return index(e, order_, t);
-    case 2: return index(e, t, 0);
-    default: return index(e, t, order_);
+    case 0:
+      return index(e, 0, t);
+    case 1:
+      return index(e, order_, t);
+    case 2:
+      return index(e, t, 0);
+    default:
+      return index(e, t, order_);
   }
 }
 
 // ---- right-hand side ------------------------------------------------------------------------
 
 template <int N1>
-void SpectralSolver::volume_terms(const Conserved& q, int e) {
+void SpectralSolver::volume_terms(Conserved& q, int e) {
   using B = Block<N1>;
   const int n = n1_;
   const long base = index(e, 0, 0);
@@ -198,8 +214,9 @@ void SpectralSolver::volume_terms(const Conserved& q, int e) {
   const double sx = 2.0 / (faces_x_[ex + 1] - faces_x_[ex]);  // d/dx = (2/L_x) d/dxi
   const double sy = 2.0 / (faces_y_[ey + 1] - faces_y_[ey]);
   const typename B::ConstMap d(d_.data(), n, n), d_t(d_t_.data(), n, n);
-  const typename B::ConstMap h(q.h.data() + base, n, n), hu(q.hu.data() + base, n, n),
-      hv(q.hv.data() + base, n, n), g_x(g_x_.data() + base, n, n), g_z(g_z_.data() + base, n, n);
+  const typename B::ConstMap h(q.h.data() + base, n, n), g_x(g_x_.data() + base, n, n),
+      g_z(g_z_.data() + base, n, n);
+  typename B::Map hu(q.hu.data() + base, n, n), hv(q.hv.data() + base, n, n);
   typename B::Map u(u_.data() + base, n, n), v(v_.data() + base, n, n), k(k_.data() + base, n, n);
   typename B::Map rate_h(rate_.h.data() + base, n, n), rate_hu(rate_.hu.data() + base, n, n),
       rate_hv(rate_.hv.data() + base, n, n);
@@ -207,12 +224,16 @@ void SpectralSolver::volume_terms(const Conserved& q, int e) {
   typename B::Mat tmp(n, n), dx_fh(n, n), dy_gh(n, n), dx_h(n, n), dy_h(n, n);
   const int count = n * n;
 
-  // Velocities, 0 where dry (h < h_dry; section 4.4); mass fluxes F_h = h u, G_h = h v.
+  // Velocities, 0 where dry (h < h_dry; section 4.4), desingularised below eps with the
+  // momentum reset to h u, h v there (mass untouched); mass fluxes F_h = h u, G_h = h v.
   for (int c = 0; c < count; ++c) {
     const double hc = h(c);
-    const bool wet = hc >= h_dry_ && hc > 0;
-    u(c) = wet ? hu(c) / hc : 0.0;
-    v(c) = wet ? hv(c) / hc : 0.0;
+    u(c) = node_velocity(hc, hu(c), h_dry_, eps_);
+    v(c) = node_velocity(hc, hv(c), h_dry_, eps_);
+    if (!(hc >= eps_)) {
+      hu(c) = hc * u(c);
+      hv(c) = hc * v(c);
+    }
     f_h(c) = hc * u(c);
     g_h(c) = hc * v(c);
   }
@@ -236,9 +257,10 @@ void SpectralSolver::volume_terms(const Conserved& q, int e) {
     } else if (constant_k_) {
       k(c) = k_const_;
     } else {
-      const double div = needs_divergence_ ? (sx * (dx_fh(c) - u(c) * dx_h(c)) +
-                                              sy * (dy_gh(c) - v(c) * dy_h(c))) / hc
-                                           : 0.0;
+      const double div =
+          needs_divergence_
+              ? (sx * (dx_fh(c) - u(c) * dx_h(c)) + sy * (dy_gh(c) - v(c) * dy_h(c))) / hc
+              : 0.0;
       k(c) = earth_pressure_.coefficient(div, std::sqrt(u(c) * u(c) + v(c) * v(c)));
     }
     // F and G at the node with its own k (section 4.1).
@@ -265,7 +287,7 @@ void SpectralSolver::volume_terms(const Conserved& q, int e) {
   rate_hv = -sx * rate_hv - sy * dy_gh;
 }
 
-void SpectralSolver::volume_pass(const Conserved& q) {
+void SpectralSolver::volume_pass(Conserved& q) {
   const int subdomains = subdomain_count();
   if (n1_ == 9) {
 #pragma omp for schedule(static)
@@ -297,8 +319,8 @@ void SpectralSolver::face_penalties(const Conserved& q, int e) {
       Flux numerical;
       if (fi.neighbour >= 0) {
         const NodeState out = node_state(q, other0 + t * stride);
-        numerical = rusanov_flux(in, f_in, out, axis_flux(out, fi.axis, beta_), fi.normal,
-                                 fi.axis, beta_);
+        numerical =
+            rusanov_flux(in, f_in, out, axis_flux(out, fi.axis, beta_), fi.normal, fi.axis, beta_);
       } else {
         numerical = boundary_flux(in, f_in, fi.boundary, fi.normal, fi.axis, beta_);
       }
@@ -327,9 +349,9 @@ void SpectralSolver::evaluate_rhs() {
 
 void SpectralSolver::limit_subdomain(Conserved& q, int e) {
   const long base = index(e, 0, 0);
-  const LimiterOutcome outcome = limit_positivity(q.h.data() + base, q.hu.data() + base,
-                                                  q.hv.data() + base, weights2_.data(), n2_,
-                                                  1e-12 * h_dry_);
+  const LimiterOutcome outcome =
+      limit_positivity(q.h.data() + base, q.hu.data() + base, q.hv.data() + base, weights2_.data(),
+                       n2_, 1e-12 * h_dry_);
   if (outcome == LimiterOutcome::negative_mean) negative_[e] = 1;
 }
 
@@ -376,8 +398,7 @@ double SpectralSolver::sum_outflow_rates() const {
   return rate;
 }
 
-double SpectralSolver::euler_substep(const Conserved& from, Conserved& to, Stage stage,
-                                     double dt) {
+double SpectralSolver::euler_substep(Conserved& from, Conserved& to, Stage stage, double dt) {
   const int subdomains = subdomain_count();
 #pragma omp parallel
   {
@@ -444,7 +465,7 @@ void SpectralSolver::advance(double dt) {
   // q_out = a q^n + (1 - a) (q_s + c dt L(q_s)) per stage, ping-ponging between two buffers;
   // the outflow volume follows the same combinations, so mass + outflow is conserved.
   const auto run = [&](const auto& stages) {
-    const Conserved* from = &state_;
+    Conserved* from = &state_;
     Conserved* buffers[2] = {&stage_a_, &stage_b_};
     double outflow = outflow_;
     std::size_t s = 0;
@@ -508,7 +529,8 @@ double SpectralSolver::stable_time_step() const {
     for (long c = base; c < base + n2_; ++c) {
       const double h = state_.h[c];
       if (!(h >= h_dry_) || h <= 0) continue;
-      const double u = state_.hu[c] / h, v = state_.hv[c] / h;
+      const double u = node_velocity(h, state_.hu[c], h_dry_, eps_);
+      const double v = node_velocity(h, state_.hv[c], h_dry_, eps_);
       rate = std::max(rate, lambda_max(u, h, beta_, k, g_z_[c]) / dx +
                                 lambda_max(v, h, beta_, k, g_z_[c]) / dy);
       viscous_rate = std::max(viscous_rate, 2.0 * g_z_[c] * h * half_slope * inverse_spacing2);
@@ -545,9 +567,9 @@ double SpectralSolver::volume() const {
 runtime::Diagnostics SpectralSolver::diagnostics() const {
   const std::vector<double>& h = state_.h;
   const auto speed2 = [&](long c) {
-    return h[c] >= h_dry_ && h[c] > 0
-               ? (state_.hu[c] * state_.hu[c] + state_.hv[c] * state_.hv[c]) / (h[c] * h[c])
-               : 0.0;
+    const double u = node_velocity(h[c], state_.hu[c], h_dry_, eps_);
+    const double v = node_velocity(h[c], state_.hv[c], h_dry_, eps_);
+    return u * u + v * v;
   };
   const double volume = node_sum([&](long c) { return area_[c] * h[c]; });
   const double sum_hx = node_sum([&](long c) { return area_[c] * h[c] * x_[c]; });
@@ -599,10 +621,8 @@ std::vector<runtime::Field> SpectralSolver::fields() const {
   const std::size_t n = state_.h.size();
   std::vector<double> u(n), v(n);
   for (std::size_t c = 0; c < n; ++c) {
-    const double h = state_.h[c];
-    const bool wet = h >= h_dry_ && h > 0;
-    u[c] = wet ? state_.hu[c] / h : 0.0;
-    v[c] = wet ? state_.hv[c] / h : 0.0;
+    u[c] = node_velocity(state_.h[c], state_.hu[c], h_dry_, eps_);
+    v[c] = node_velocity(state_.h[c], state_.hv[c], h_dry_, eps_);
   }
   return {{"depth", "m", state_.h},
           {"velocity_x", "m/s", std::move(u)},

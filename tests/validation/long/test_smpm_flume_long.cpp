@@ -44,8 +44,8 @@ struct Variant {
 };
 
 shallow::Config flume(const Variant& v) {
-  shallow::Config c = base_config(terrain::curved_flume(rad(31.4), 0.40, 0.06), 0, 1.08, 0, 0.18,
-                                  972, 162);
+  shallow::Config c =
+      base_config(terrain::curved_flume(rad(31.4), 0.40, 0.06), 0, 1.08, 0, 0.18, 972, 162);
   c.smpm.order = 8;
   c.smpm.subdomains_x = 108;
   c.smpm.subdomains_y = 18;
@@ -94,11 +94,12 @@ std::vector<double> profile(const shallow::fv::FiniteVolumeSolver& f) {
 }
 
 void print_state(const char* solver, const runtime::Simulation& s) {
-  std::printf("  %s t = %.2f s: centroid_x %.4f m, centroid_y %.4f m, front_x %.4f m, "
-              "max_depth %.4f m, max_speed %.3e m/s, mass %.10e, steps %ld\n",
-              solver, s.time(), diagnostic(s, "centroid_x"), diagnostic(s, "centroid_y"),
-              diagnostic(s, "front_x"), diagnostic(s, "max_depth"), diagnostic(s, "max_speed"),
-              diagnostic(s, "mass"), s.step_count());
+  std::printf(
+      "  %s t = %.2f s: centroid_x %.4f m, centroid_y %.4f m, front_x %.4f m, "
+      "max_depth %.4f m, max_speed %.3e m/s, mass %.10e, steps %ld\n",
+      solver, s.time(), diagnostic(s, "centroid_x"), diagnostic(s, "centroid_y"),
+      diagnostic(s, "front_x"), diagnostic(s, "max_depth"), diagnostic(s, "max_speed"),
+      diagnostic(s, "mass"), s.step_count());
 }
 
 void print_profiles(const std::vector<double>& a, const std::vector<double>& b) {

@@ -11,10 +11,10 @@ double legendre(int n, double x);
 
 // The LGL basis of degree N: nodes xi_0 = -1 < ... < xi_N = 1, weights, differentiation matrix.
 struct LglBasis {
-  int order = 0;                       // N
-  std::vector<double> nodes;           // xi_j, N + 1 values
-  std::vector<double> weights;         // w_j = 2 / (N (N+1) P_N(xi_j)^2)
-  Eigen::MatrixXd differentiation;     // D_ij = P_N(xi_i) / (P_N(xi_j) (xi_i - xi_j)), i != j
+  int order = 0;                    // N
+  std::vector<double> nodes;        // xi_j, N + 1 values
+  std::vector<double> weights;      // w_j = 2 / (N (N+1) P_N(xi_j)^2)
+  Eigen::MatrixXd differentiation;  // D_ij = P_N(xi_i) / (P_N(xi_j) (xi_i - xi_j)), i != j
   // Smallest node spacing xi_1 - xi_0 on [-1, 1] (0.100242 at N = 8).
   double min_spacing() const { return nodes[1] - nodes[0]; }
 };

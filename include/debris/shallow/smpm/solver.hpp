@@ -3,7 +3,8 @@
 // (physics/depth-integrated.md sections 1-4): Sub_x x Sub_y rectangular subdomains with
 // (N+1)^2 tensor LGL nodes each, strong-form collocation with Rusanov face penalties
 // tau = (2/L)/w_0, exponential modal filter, mean-preserving positivity limiter, limited
-// Coulomb friction and SSP-RK(4,3) or SSP-RK3 time stepping.
+// Coulomb friction, SSP-RK(4,3) or SSP-RK3 time stepping, and velocities desingularised at
+// near-dry nodes (Kurganov & Petrova 2007; velocity.hpp).
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -65,7 +66,9 @@ class SpectralSolver final : public runtime::Simulation {
   long negative_mean_count() const { return negative_means_; }
 
   // Benchmark and test hooks on the current state, each allocation-free: one evaluation of
-  // L(q) (velocities, div, k, volume terms, sources, face penalties; the result in rate_*());
+  // L(q) (velocities, div, k, volume terms, sources, face penalties; the result in rate_*();
+  // like every sub-step it resets hu, hv to h u, h v at near-dry nodes,
+  // h < eps = max(30 h_dry, 3e-4 h_max(0)));
   // the end-of-step filter; the positivity limiter; one limited friction update of length dt.
   void evaluate_rhs();
   void filter_state();
@@ -102,15 +105,15 @@ class SpectralSolver final : public runtime::Simulation {
 
   // The per-subdomain passes; each loop is a worksharing loop inside one parallel region.
   template <int N1>
-  void volume_terms(const Conserved& q, int e);
-  void volume_pass(const Conserved& q);
+  void volume_terms(Conserved& q, int e);
+  void volume_pass(Conserved& q);
   void face_penalties(const Conserved& q, int e);
   void euler_update(const Conserved& from, Conserved& to, int e, Stage stage, double dt);
   void limit_subdomain(Conserved& q, int e);
   void friction_subdomain(const Conserved& start, Conserved& q, int e, double delta_t);
   void filter_subdomain(Conserved& q, int e);
   void dry_threshold(Conserved& q, int e);
-  double euler_substep(const Conserved& from, Conserved& to, Stage stage, double dt);
+  double euler_substep(Conserved& from, Conserved& to, Stage stage, double dt);
   void end_of_step();
   double sum_outflow_rates() const;
   // Sum over subdomains (in order, each subdomain's nodes in order) of term(node).
@@ -122,7 +125,7 @@ class SpectralSolver final : public runtime::Simulation {
   EarthPressure earth_pressure_;
   LglBasis basis_;
   int order_, n1_, n2_, sub_x_, sub_y_;
-  double tan_delta_, h_dry_, beta_;
+  double tan_delta_, h_dry_, eps_, beta_;
   bool needs_divergence_, constant_k_;
   double k_const_;
 
