@@ -23,7 +23,9 @@ long-validation: build
 
 bench: build
 	$(BUILD)/bench/bench_fv --benchmark_counters_tabular=true
+	$(BUILD)/bench/bench_smpm --benchmark_counters_tabular=true
 	$(BUILD)/bench/bench_service
+	OMP_NUM_THREADS=1 $(BUILD)/bench/bench_accuracy
 
 clean:
 	rm -rf $(BUILD)
