@@ -11,6 +11,7 @@
 #include "debris/shallow/equations.hpp"
 #include "debris/shallow/friction.hpp"
 #include "debris/shallow/fv/hllc.hpp"
+#include "debris/shallow/output.hpp"
 
 namespace debris::shallow::fv {
 namespace {
@@ -532,18 +533,11 @@ std::vector<runtime::Field> FiniteVolumeSolver::fields() const {
     u[c] = wet ? state_.hu[c] / h : 0.0;
     v[c] = wet ? state_.hv[c] / h : 0.0;
   }
-  return {{"depth", "m", state_.h},
-          {"velocity_x", "m/s", std::move(u)},
-          {"velocity_y", "m/s", std::move(v)},
-          {"momentum_x", "m^2/s", state_.hu},
-          {"momentum_y", "m^2/s", state_.hv}};
+  return state_fields(state_.h, state_.hu, state_.hv, std::move(u), std::move(v));
 }
 
 bool FiniteVolumeSolver::state_is_finite() const {
-  const auto finite = [](const std::vector<double>& a) {
-    return std::all_of(a.begin(), a.end(), [](double x) { return std::isfinite(x); });
-  };
-  return finite(state_.h) && finite(state_.hu) && finite(state_.hv);
+  return shallow::state_is_finite(state_.h, state_.hu, state_.hv);
 }
 
 }  // namespace debris::shallow::fv

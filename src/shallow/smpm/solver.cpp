@@ -12,6 +12,7 @@
 
 #include "debris/shallow/equations.hpp"
 #include "debris/shallow/friction.hpp"
+#include "debris/shallow/output.hpp"
 #include "debris/shallow/smpm/block.hpp"
 #include "debris/shallow/smpm/filter.hpp"
 #include "debris/shallow/smpm/interfacial_averaging.hpp"
@@ -624,18 +625,11 @@ std::vector<runtime::Field> SpectralSolver::fields() const {
     u[c] = node_velocity(state_.h[c], state_.hu[c], h_dry_, eps_);
     v[c] = node_velocity(state_.h[c], state_.hv[c], h_dry_, eps_);
   }
-  return {{"depth", "m", state_.h},
-          {"velocity_x", "m/s", std::move(u)},
-          {"velocity_y", "m/s", std::move(v)},
-          {"momentum_x", "m^2/s", state_.hu},
-          {"momentum_y", "m^2/s", state_.hv}};
+  return state_fields(state_.h, state_.hu, state_.hv, std::move(u), std::move(v));
 }
 
 bool SpectralSolver::state_is_finite() const {
-  const auto finite = [](const std::vector<double>& a) {
-    return std::all_of(a.begin(), a.end(), [](double x) { return std::isfinite(x); });
-  };
-  return finite(state_.h) && finite(state_.hu) && finite(state_.hv);
+  return shallow::state_is_finite(state_.h, state_.hu, state_.hv);
 }
 
 }  // namespace debris::shallow::smpm
