@@ -8,6 +8,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "debris/shallow/config_check.hpp"
 #include "debris/shallow/equations.hpp"
 #include "debris/shallow/friction.hpp"
 #include "debris/shallow/fv/hllc.hpp"
@@ -22,20 +23,8 @@ namespace {
 
 const Config& validated(const Config& c) {
   const GridConfig& g = c.grid;
-  if (!c.surface) invalid("no surface");
   if (g.cells_x < 1 || g.cells_y < 1) invalid("cells_x and cells_y must be >= 1");
-  if (!(g.x_max > g.x_min) || !(g.y_max > g.y_min)) invalid("empty grid rectangle");
-  if (!c.initial_depth) invalid("no initial depth");
-  if (!(c.dry_depth > 0) || !std::isfinite(c.dry_depth)) invalid("dry_depth must be > 0");
-  if (!(c.cfl > 0 && c.cfl <= 1)) invalid("cfl must lie in (0, 1]");
-  if (!(c.beta >= 1) || !std::isfinite(c.beta)) invalid("beta must be >= 1");
-  if (!(c.gravity > 0) || !std::isfinite(c.gravity)) invalid("gravity must be > 0");
-  if (!(c.bed_friction >= 0 && c.bed_friction < M_PI / 2)) {
-    invalid("bed_friction must lie in [0, 90) degrees");
-  }
-  if (!(c.internal_friction >= 0 && c.internal_friction < M_PI / 2)) {
-    invalid("internal_friction must lie in [0, 90) degrees");
-  }
+  check_common(c, "shallow finite-volume solver");
   return c;
 }
 

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "debris/shallow/config_check.hpp"
 #include "debris/shallow/equations.hpp"
 #include "debris/shallow/friction.hpp"
 #include "debris/shallow/output.hpp"
@@ -25,9 +26,7 @@ namespace {
 [[noreturn]] void invalid(const std::string& what) { throw std::invalid_argument("SMPM: " + what); }
 
 const Config& validated(const Config& c) {
-  const GridConfig& g = c.grid;
   const SmpmConfig& s = c.smpm;
-  if (!c.surface) invalid("no surface");
   if (s.order < 2 || s.order > 16) {
     invalid("order (polynomial degree N) must lie in 2..16, got " + std::to_string(s.order));
   }
@@ -37,18 +36,7 @@ const Config& validated(const Config& c) {
   if (!(s.filter_strength >= 0) || !std::isfinite(s.filter_strength)) {
     invalid("filter_strength must be finite and >= 0");
   }
-  if (!(g.x_max > g.x_min) || !(g.y_max > g.y_min)) invalid("empty grid rectangle");
-  if (!c.initial_depth) invalid("no initial depth");
-  if (!(c.dry_depth > 0) || !std::isfinite(c.dry_depth)) invalid("dry_depth must be > 0");
-  if (!(c.cfl > 0 && c.cfl <= 1)) invalid("cfl must lie in (0, 1]");
-  if (!(c.beta >= 1) || !std::isfinite(c.beta)) invalid("beta must be >= 1");
-  if (!(c.gravity > 0) || !std::isfinite(c.gravity)) invalid("gravity must be > 0");
-  if (!(c.bed_friction >= 0 && c.bed_friction < M_PI / 2)) {
-    invalid("bed_friction must lie in [0, 90) degrees");
-  }
-  if (!(c.internal_friction >= 0 && c.internal_friction < M_PI / 2)) {
-    invalid("internal_friction must lie in [0, 90) degrees");
-  }
+  check_common(c, "SMPM");
   return c;
 }
 
