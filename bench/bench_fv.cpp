@@ -9,21 +9,15 @@
 #include "debris/shallow/config.hpp"
 #include "debris/shallow/fv/solver.hpp"
 #include "debris/terrain/surface.hpp"
+#include "flume_state.hpp"
 
 namespace {
 using namespace debris;
 
 shallow::Config flume_dam_break(int nx, int ny) {
-  const double deg = M_PI / 180.0;
-  shallow::Config c;
-  c.surface = terrain::curved_flume(31.4 * deg, 0.40, 0.06);
-  c.grid = {0, 1.08, 0, 0.18, nx, ny};
-  c.internal_friction = 40 * deg;
-  c.bed_friction = 29 * deg;
-  c.earth_pressure.mode = shallow::EarthPressureMode::regularised;
-  c.earth_pressure.divergence_scale = 0.086;
-  c.dry_depth = 4.2e-7;
-  c.initial_depth = [](double x, double) { return x < 0.3 ? 0.04 : 0.01; };  // wet everywhere
+  shallow::Config c = bench::wet_flume();
+  c.grid.cells_x = nx;
+  c.grid.cells_y = ny;
   return c;
 }
 

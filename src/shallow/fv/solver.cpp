@@ -13,6 +13,7 @@
 #include "debris/shallow/friction.hpp"
 #include "debris/shallow/fv/hllc.hpp"
 #include "debris/shallow/output.hpp"
+#include "debris/shallow/time_step.hpp"
 
 namespace debris::shallow::fv {
 namespace {
@@ -416,12 +417,10 @@ void FiniteVolumeSolver::advance(double dt) {
 }
 
 double FiniteVolumeSolver::stable_time_step() const {
-  // dt = C / max over wet cells (lambda_x/dx + lambda_y/dy), k = k_max (section 5).
-  // A k(div) that varies smoothly with the velocity divergence adds the viscosity
-  // nu = g_z h |dk/d div| / 2 to the momentum equations (linearise d_x(1/2 k g_z h^2) in
-  // d_x u; derived); its explicit limit is dt <= 1 / (2 nu (1/dx^2 + 1/dy^2)).
+  // dt = C / max over wet cells (lambda_x/dx + lambda_y/dy), k = k_max (section 5), capped by
+  // the viscous limit of a smooth k(div) (shallow/time_step.hpp).
   const double k = earth_pressure_.k_max();
-  const double half_slope = 0.5 * earth_pressure_.max_divergence_slope();
+  const double slope = earth_pressure_.max_divergence_slope();
   const double inverse_spacing2 = 1.0 / (dx_ * dx_) + (ny_ > 1 ? 1.0 / (dy_ * dy_) : 0.0);
   const int n = nx_ * ny_;
   double rate = 0, viscous_rate = 0;
@@ -432,11 +431,10 @@ double FiniteVolumeSolver::stable_time_step() const {
     const double u = state_.hu[c] / h, v = state_.hv[c] / h;
     rate = std::max(rate, lambda_max(u, h, beta_, k, g_z_[c]) / dx_ +
                               lambda_max(v, h, beta_, k, g_z_[c]) / dy_);
-    viscous_rate = std::max(viscous_rate, 2.0 * g_z_[c] * h * half_slope * inverse_spacing2);
+    viscous_rate =
+        std::max(viscous_rate, shallow::viscous_rate(g_z_[c], h, slope, inverse_spacing2));
   }
-  if (rate == 0) return std::numeric_limits<double>::infinity();  // all dry: no limit
-  const double dt = config_.cfl / rate;
-  return viscous_rate > 0 ? std::min(dt, 1.0 / viscous_rate) : dt;
+  return limited_time_step(config_.cfl, rate, viscous_rate);
 }
 
 // ---- output -------------------------------------------------------------------------------

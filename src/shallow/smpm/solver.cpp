@@ -19,6 +19,7 @@
 #include "debris/shallow/smpm/interfacial_averaging.hpp"
 #include "debris/shallow/smpm/limiter.hpp"
 #include "debris/shallow/smpm/velocity.hpp"
+#include "debris/shallow/time_step.hpp"
 
 namespace debris::shallow::smpm {
 namespace {
@@ -505,7 +506,7 @@ double SpectralSolver::stable_time_step() const {
   // the viscosity nu = g_z h |dk/d div| / 2 (see FiniteVolumeSolver::stable_time_step); its
   // explicit limit dt <= 1 / (2 nu (1/dx_min^2 + 1/dy_min^2)) is applied on the LGL spacing.
   const double k = earth_pressure_.k_max();
-  const double half_slope = 0.5 * earth_pressure_.max_divergence_slope();
+  const double slope = earth_pressure_.max_divergence_slope();
   const int subdomains = subdomain_count();
   double rate = 0, viscous_rate = 0;
 #pragma omp parallel for schedule(static) reduction(max : rate, viscous_rate)
@@ -522,12 +523,11 @@ double SpectralSolver::stable_time_step() const {
       const double v = node_velocity(h, state_.hv[c], h_dry_, eps_);
       rate = std::max(rate, lambda_max(u, h, beta_, k, g_z_[c]) / dx +
                                 lambda_max(v, h, beta_, k, g_z_[c]) / dy);
-      viscous_rate = std::max(viscous_rate, 2.0 * g_z_[c] * h * half_slope * inverse_spacing2);
+      viscous_rate =
+          std::max(viscous_rate, shallow::viscous_rate(g_z_[c], h, slope, inverse_spacing2));
     }
   }
-  if (rate == 0) return std::numeric_limits<double>::infinity();  // all dry: no limit
-  const double dt = config_.cfl / rate;
-  return viscous_rate > 0 ? std::min(dt, 1.0 / viscous_rate) : dt;
+  return limited_time_step(config_.cfl, rate, viscous_rate);
 }
 
 // ---- output ---------------------------------------------------------------------------------
