@@ -121,6 +121,7 @@ Snapshot Client::read_snapshot(const std::string& id, int index,
       snapshot.index = chunk.index();
       snapshot.sim_time = chunk.sim_time();
       snapshot.shape.assign(chunk.shape().begin(), chunk.shape().end());
+      snapshot.shapes.push_back(snapshot.shape);
     }
     auto& values = snapshot.fields.back().values;
     if (static_cast<long>(values.size()) != chunk.offset())

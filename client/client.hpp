@@ -28,8 +28,9 @@ class ClientError : public std::runtime_error {
 struct Snapshot {
   int index = 0;
   double sim_time = 0.0;
-  std::vector<long> shape;
+  std::vector<long> shape;  // of the last field
   std::vector<io::Field> fields;
+  std::vector<std::vector<long>> shapes;  // of each field (a vector field has one more)
 };
 
 class Client {

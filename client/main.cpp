@@ -206,7 +206,7 @@ int fetch(client::Client& c, const std::string& id, const std::string& out, int 
     return ok;
   }
   const auto snap = c.read_snapshot(id, snapshot, fields);
-  io::write_snapshot_file(out, snap.index, snap.sim_time, snap.fields, snap.shape);
+  io::write_snapshot_file(out, snap.index, snap.sim_time, snap.fields, snap.shapes);
   if (!o.json)
     std::cout << out << ": snapshot " << snap.index << " at t = " << snap.sim_time << " s, "
               << snap.fields.size() << " fields\n";

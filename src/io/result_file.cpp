@@ -108,6 +108,33 @@ void append_value(hid_t group, const std::string& name, double value) {
 
 std::string snapshot_group(int index) { return "/snapshots/" + std::to_string(index); }
 
+// The dataset of a polyvertex snapshot's particle positions.
+constexpr const char* points_name = "points";
+
+const char* topology_name(Topology topology) {
+  return topology == Topology::polyvertex ? "polyvertex" : "quadrilateral";
+}
+
+// The documented shape of a particle mesh (io/mesh.hpp).
+void check_polyvertex(const Mesh& mesh) {
+  if (mesh.centring != Centring::node)
+    throw std::logic_error("a polyvertex mesh has node-centred fields");
+  if (mesh.nodes.size() % 3 != 0)
+    throw std::logic_error("a polyvertex mesh has 3 coordinates per particle, not " +
+                           std::to_string(mesh.nodes.size()) + " values");
+  if (!mesh.quads.empty()) throw std::logic_error("a polyvertex mesh has no quadrilaterals");
+  if (mesh.field_shape != std::vector<long>{mesh.node_count()})
+    throw std::logic_error("a polyvertex mesh's field_shape is {particle count} = {" +
+                           std::to_string(mesh.node_count()) + "}");
+}
+
+// "n" or "rows columns ...", as XDMF writes Dimensions.
+std::string dimensions(const std::vector<long>& shape) {
+  std::string text;
+  for (long n : shape) text += (text.empty() ? "" : " ") + std::to_string(n);
+  return text;
+}
+
 // Writes `text` to `path` through a temporary file and a rename, so readers never see half.
 void write_atomically(const std::filesystem::path& path, const std::string& text) {
   auto tmp = path;
@@ -144,49 +171,100 @@ ResultFile::~ResultFile() {
 
 void ResultFile::write_mesh(const Mesh& mesh) {
   std::lock_guard lock(hdf5_mutex());
+  if (mesh.topology == Topology::polyvertex) check_polyvertex(mesh);
+  topology_ = mesh.topology;
   node_count_ = mesh.node_count();
   quad_count_ = mesh.quad_count();
   centring_ = mesh.centring;
   field_shape_ = mesh.field_shape;
   Handle group(H5Gcreate2(file_, "/mesh", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
                "group /mesh");
+  write_string_attribute(group, "topology", topology_name(topology_));
   write_string_attribute(group, "centring", centring_ == Centring::cell ? "cell" : "node");
-  write_dataset(group, "nodes", {static_cast<hsize_t>(node_count_), 3}, mesh.nodes.data());
-  {
-    const hsize_t dims[2] = {static_cast<hsize_t>(quad_count_), 4};
-    Handle space(H5Screate_simple(2, dims, nullptr), H5Sclose, "dataspace quads");
-    Handle set(
-        H5Dcreate2(group, "quads", H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-        H5Dclose, "create quads");
-    check(H5Dwrite(set, H5T_NATIVE_LONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, mesh.quads.data()),
-          "quads");
+  if (topology_ == Topology::quadrilateral) {
+    write_dataset(group, "nodes", {static_cast<hsize_t>(node_count_), 3}, mesh.nodes.data());
+    {
+      const hsize_t dims[2] = {static_cast<hsize_t>(quad_count_), 4};
+      Handle space(H5Screate_simple(2, dims, nullptr), H5Sclose, "dataspace quads");
+      Handle set(
+          H5Dcreate2(group, "quads", H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+          H5Dclose, "create quads");
+      check(H5Dwrite(set, H5T_NATIVE_LONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, mesh.quads.data()),
+            "quads");
+    }
+    const std::vector<hsize_t> shape(field_shape_.begin(), field_shape_.end());
+    write_dataset(group, "x", shape, mesh.x.data());
+    write_dataset(group, "y", shape, mesh.y.data());
   }
-  const std::vector<hsize_t> shape(field_shape_.begin(), field_shape_.end());
-  write_dataset(group, "x", shape, mesh.x.data());
-  write_dataset(group, "y", shape, mesh.y.data());
+  // A polyvertex mesh's positions go with each snapshot (write_snapshot(mesh, ...)).
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
 }
 
 void ResultFile::write_snapshot(double time, long step, const std::vector<Field>& fields,
                                 const std::vector<std::pair<std::string, double>>& diagnostics) {
   std::lock_guard lock(hdf5_mutex());
-  SnapshotInfo info{snapshot_count(), time, step, {}};
+  if (topology_ == Topology::polyvertex)
+    throw std::logic_error("a polyvertex snapshot needs its mesh: write_snapshot(mesh, ...)");
+  write_snapshot_group(nullptr, field_shape_, time, step, fields, diagnostics);
+}
+
+void ResultFile::write_snapshot(const Mesh& mesh, double time, long step,
+                                const std::vector<Field>& fields,
+                                const std::vector<std::pair<std::string, double>>& diagnostics) {
+  std::lock_guard lock(hdf5_mutex());
+  if (mesh.topology != topology_)
+    throw std::logic_error(std::string("the snapshot's mesh is ") + topology_name(mesh.topology) +
+                           ", the mesh written is " + topology_name(topology_));
+  if (topology_ == Topology::quadrilateral) {
+    // A quadrilateral mesh is fixed: the one write_mesh wrote.
+    write_snapshot_group(nullptr, field_shape_, time, step, fields, diagnostics);
+    return;
+  }
+  check_polyvertex(mesh);
+  write_snapshot_group(&mesh.nodes, mesh.field_shape, time, step, fields, diagnostics);
+}
+
+void ResultFile::write_snapshot_group(
+    const std::vector<double>* points, const std::vector<long>& shape, double time, long step,
+    const std::vector<Field>& fields,
+    const std::vector<std::pair<std::string, double>>& diagnostics) {
+  // Every field is checked before anything is written: a mismatch leaves no half snapshot.
+  long values = 1;
+  for (long n : shape) values *= n;
+  for (const auto& field : fields) {
+    if (field.components != 1 && field.components != 3)
+      throw std::logic_error("field " + field.name + " has " + std::to_string(field.components) +
+                             " components (1 or 3)");
+    if (static_cast<long>(field.values.size()) != values * field.components)
+      throw std::logic_error("field " + field.name +
+                             " does not match the mesh: " + std::to_string(field.values.size()) +
+                             " values, " + std::to_string(values * field.components) + " expected");
+    if (points && field.name == points_name)
+      throw std::logic_error("field points: the name is taken by the particle positions");
+  }
+  WrittenSnapshot written{{snapshot_count(), time, step, {}}, shape, {}};
+  auto& info = written.info;
   Handle group(
       H5Gcreate2(file_, snapshot_group(info.index).c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
       H5Gclose, "snapshot group");
   write_scalar_attribute(group, "time", H5T_NATIVE_DOUBLE, time);
   write_scalar_attribute(group, "step", H5T_NATIVE_LONG, step);
+  if (points) {
+    write_dataset(group, points_name, {static_cast<hsize_t>(values), 3}, points->data());
+    Handle set(H5Dopen2(group, points_name, H5P_DEFAULT), H5Dclose, points_name);
+    write_scalar_attribute(set, "components", H5T_NATIVE_INT, 3);
+  }
   field_units_.clear();
   for (const auto& field : fields) {
-    long values = 1;
-    for (long n : field_shape_) values *= n;
-    if (static_cast<long>(field.values.size()) != values)
-      throw std::logic_error("field " + field.name + " does not match the mesh");
-    write_dataset(group, field.name, {field_shape_.begin(), field_shape_.end()},
-                  field.values.data());
+    std::vector<hsize_t> dims(shape.begin(), shape.end());
+    if (field.components != 1) dims.push_back(static_cast<hsize_t>(field.components));
+    write_dataset(group, field.name, dims, field.values.data());
     Handle set(H5Dopen2(group, field.name.c_str(), H5P_DEFAULT), H5Dclose, field.name);
     write_string_attribute(set, "units", field.units);
+    if (field.components != 1)
+      write_scalar_attribute(set, "components", H5T_NATIVE_INT, field.components);
     info.fields.push_back(field.name);
+    written.components.push_back(field.components);
     field_units_.push_back(field.units);
   }
   std::string names;
@@ -194,7 +272,7 @@ void ResultFile::write_snapshot(double time, long step, const std::vector<Field>
   write_string_attribute(group, "fields", names);
   append_diagnostics(time, step, diagnostics);
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
-  snapshots_.push_back(std::move(info));
+  snapshots_.push_back(std::move(written));
   write_xdmf();
 }
 
@@ -212,25 +290,38 @@ void ResultFile::write_xdmf() const {
   x.precision(17);
   x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
     << "  <Grid Name=\"run\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-  std::string shape;
-  for (long n : field_shape_) shape += (shape.empty() ? "" : " ") + std::to_string(n);
   const char* center = centring_ == Centring::cell ? "Cell" : "Node";
-  for (const auto& s : snapshots_) {
+  for (const auto& [s, shape, components] : snapshots_) {
     x << "   <Grid Name=\"snapshot " << s.index << "\" GridType=\"Uniform\">\n"
-      << "    <Time Value=\"" << s.time << "\"/>\n"
-      << "    <Topology TopologyType=\"Quadrilateral\" NumberOfElements=\"" << quad_count_
-      << "\">\n     <DataItem Dimensions=\"" << quad_count_
-      << " 4\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << h5
-      << ":/mesh/quads</DataItem>\n    </Topology>\n"
-      << "    <Geometry GeometryType=\"XYZ\">\n"
-      << "     <DataItem Dimensions=\"" << node_count_ << " 3\" NumberType=\"Float\" "
-      << "Precision=\"8\" Format=\"HDF\">" << h5 << ":/mesh/nodes</DataItem>\n"
-      << "    </Geometry>\n";
-    for (const auto& name : s.fields)
-      x << "    <Attribute Name=\"" << name << "\" AttributeType=\"Scalar\" Center=\"" << center
-        << "\">\n     <DataItem Dimensions=\"" << shape << "\" NumberType=\"Float\" "
-        << "Precision=\"8\" Format=\"HDF\">" << h5 << ':' << snapshot_group(s.index) << '/' << name
-        << "</DataItem>\n    </Attribute>\n";
+      << "    <Time Value=\"" << s.time << "\"/>\n";
+    if (topology_ == Topology::polyvertex) {
+      // Particles: unconnected points, this snapshot's own positions.
+      const long n = shape.front();
+      x << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
+        << "\" NodesPerElement=\"1\"/>\n"
+        << "    <Geometry GeometryType=\"XYZ\">\n"
+        << "     <DataItem Dimensions=\"" << n << " 3\" NumberType=\"Float\" "
+        << "Precision=\"8\" Format=\"HDF\">" << h5 << ':' << snapshot_group(s.index) << '/'
+        << points_name << "</DataItem>\n"
+        << "    </Geometry>\n";
+    } else {
+      x << "    <Topology TopologyType=\"Quadrilateral\" NumberOfElements=\"" << quad_count_
+        << "\">\n     <DataItem Dimensions=\"" << quad_count_
+        << " 4\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">" << h5
+        << ":/mesh/quads</DataItem>\n    </Topology>\n"
+        << "    <Geometry GeometryType=\"XYZ\">\n"
+        << "     <DataItem Dimensions=\"" << node_count_ << " 3\" NumberType=\"Float\" "
+        << "Precision=\"8\" Format=\"HDF\">" << h5 << ":/mesh/nodes</DataItem>\n"
+        << "    </Geometry>\n";
+    }
+    for (size_t f = 0; f < s.fields.size(); ++f) {
+      const bool vector = components[f] == 3;
+      x << "    <Attribute Name=\"" << s.fields[f] << "\" AttributeType=\""
+        << (vector ? "Vector" : "Scalar") << "\" Center=\"" << center
+        << "\">\n     <DataItem Dimensions=\"" << dimensions(shape) << (vector ? " 3" : "")
+        << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5 << ':'
+        << snapshot_group(s.index) << '/' << s.fields[f] << "</DataItem>\n    </Attribute>\n";
+    }
     x << "   </Grid>\n";
   }
   x << "  </Grid>\n </Domain>\n</Xdmf>\n";
@@ -282,6 +373,8 @@ Field read_field(const std::filesystem::path& path, int index, const std::string
   Field field{name, {}, std::vector<double>(values)};
   check(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, field.values.data()),
         location.c_str());
+  if (H5Aexists(set, "components") > 0)
+    field.components = read_scalar_attribute<int>(set, "components", H5T_NATIVE_INT);
   return field;
 }
 
@@ -295,14 +388,27 @@ std::string read_file_bytes(const std::filesystem::path& path) {
 }
 
 void write_snapshot_file(const std::filesystem::path& path, int index, double time,
-                         const std::vector<Field>& fields, const std::vector<long>& shape) {
+                         const std::vector<Field>& fields,
+                         const std::vector<std::vector<long>>& shapes) {
+  if (shapes.size() != fields.size())
+    throw std::logic_error(std::to_string(fields.size()) + " fields but " +
+                           std::to_string(shapes.size()) + " shapes");
+  for (size_t f = 0; f < fields.size(); ++f) {
+    long values = 1;
+    for (long n : shapes[f]) values *= n;
+    if (static_cast<long>(fields[f].values.size()) != values)
+      throw std::logic_error("field " + fields[f].name + " has " +
+                             std::to_string(fields[f].values.size()) + " values, its shape " +
+                             std::to_string(values));
+  }
   std::lock_guard lock(hdf5_mutex());
   Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
               "create " + path.string());
   write_scalar_attribute(file, "index", H5T_NATIVE_INT, index);
   write_scalar_attribute(file, "time", H5T_NATIVE_DOUBLE, time);
-  std::vector<hsize_t> dims(shape.begin(), shape.end());
-  for (const auto& field : fields) write_dataset(file, field.name, dims, field.values.data());
+  for (size_t f = 0; f < fields.size(); ++f)
+    write_dataset(file, fields[f].name, {shapes[f].begin(), shapes[f].end()},
+                  fields[f].values.data());
 }
 
 }  // namespace debris::io

@@ -26,10 +26,16 @@ ProgressReport progress_of(const Simulation& simulation, const RunLoopOptions& o
           simulation.diagnostics()};
 }
 
+// A quadrilateral mesh was written once; particles (polyvertex) move and leave the domain,
+// so their current mesh goes with every snapshot.
 void write_snapshot(Simulation& simulation, io::ResultFile& result, RunObserver& observer) {
   const auto fields = simulation.fields();
-  result.write_snapshot(simulation.time(), simulation.step_count(), fields,
-                        simulation.diagnostics());
+  if (result.topology() == io::Topology::polyvertex)
+    result.write_snapshot(simulation.mesh(), simulation.time(), simulation.step_count(), fields,
+                          simulation.diagnostics());
+  else
+    result.write_snapshot(simulation.time(), simulation.step_count(), fields,
+                          simulation.diagnostics());
   SnapshotReport report{result.snapshot_count() - 1, simulation.time(), {}};
   for (const auto& f : fields) report.fields.push_back(f.name);
   observer.on_snapshot(report);

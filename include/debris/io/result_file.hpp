@@ -1,6 +1,12 @@
 #pragma once
 // result.h5: the mesh, snapshots under /snapshots/<index>/, diagnostics time series and
 // metadata; and result.xdmf beside it, which ParaView opens as a time series.
+//
+// A quadrilateral mesh is written once, under /mesh (nodes, quads, x, y). A polyvertex mesh
+// (particles) moves and changes size, so its positions go with every snapshot, as
+// /snapshots/<index>/points {n, 3}, and that snapshot's fields have n values (n x 3 for a
+// vector field); /mesh then holds only its attributes. /mesh has the attributes "topology"
+// ("quadrilateral" or "polyvertex") and "centring" ("cell" or "node").
 #include <filesystem>
 #include <mutex>
 #include <string>
@@ -36,39 +42,70 @@ class ResultFile {
   ResultFile(const ResultFile&) = delete;
   ResultFile& operator=(const ResultFile&) = delete;
 
+  // Records the mesh's topology and centring; writes a quadrilateral mesh's geometry.
+  // Throws std::logic_error for a polyvertex mesh that is not node-centred.
   void write_mesh(const Mesh& mesh);
   // Writes one snapshot, appends the diagnostics row, flushes, rewrites the XDMF sidecar.
+  // For a quadrilateral mesh. Throws std::logic_error when a field does not match the mesh
+  // (the message names the field), or when the mesh written is polyvertex.
   void write_snapshot(double time, long step, const std::vector<Field>& fields,
                       const std::vector<std::pair<std::string, double>>& diagnostics);
+  // The same with the mesh of this snapshot: for a polyvertex mesh its positions are stored
+  // with the snapshot and its particle count sets the fields' size; a quadrilateral mesh
+  // must have the topology written by write_mesh and is not written again. Throws
+  // std::logic_error when the mesh's topology differs from write_mesh's, when a polyvertex
+  // mesh's field_shape is not {node_count()}, or when a field does not match.
+  void write_snapshot(const Mesh& mesh, double time, long step, const std::vector<Field>& fields,
+                      const std::vector<std::pair<std::string, double>>& diagnostics);
   int snapshot_count() const { return static_cast<int>(snapshots_.size()); }
+  Topology topology() const { return topology_; }
   const std::filesystem::path& path() const { return path_; }
 
  private:
   void append_diagnostics(double time, long step,
                           const std::vector<std::pair<std::string, double>>& diagnostics);
+  // Writes the snapshot group; `points` (3 per particle) only for polyvertex.
+  void write_snapshot_group(const std::vector<double>* points, const std::vector<long>& shape,
+                            double time, long step, const std::vector<Field>& fields,
+                            const std::vector<std::pair<std::string, double>>& diagnostics);
   void write_xdmf() const;
+
+  // What the XDMF sidecar needs of one snapshot.
+  struct WrittenSnapshot {
+    SnapshotInfo info;
+    std::vector<long> shape;      // the fields' shape (without the vector component)
+    std::vector<int> components;  // per field
+  };
 
   std::filesystem::path path_;
   long file_ = -1;  // hid_t
+  Topology topology_ = Topology::quadrilateral;
   long node_count_ = 0, quad_count_ = 0;
   Centring centring_ = Centring::cell;
   std::vector<long> field_shape_;
-  std::vector<SnapshotInfo> snapshots_;
+  std::vector<WrittenSnapshot> snapshots_;
   std::vector<std::string> field_units_;
   std::vector<std::string> diagnostic_names_;
 };
 
 // Reading back (used by the daemon's ReadSnapshot and by tests).
+// SnapshotInfo::fields lists the fields only, not a polyvertex snapshot's "points".
 std::vector<SnapshotInfo> list_snapshots(const std::filesystem::path& path);
-// Values and shape (rows, columns) of one field of one snapshot; throws std::out_of_range
-// when the snapshot or field does not exist.
+// Values and shape of one dataset of one snapshot, as stored: (rows, columns) of a cell
+// field, {n} or {n, 3} of a particle field, {n, 3} of "points" (a polyvertex snapshot's
+// particle positions, which read_field reads like a field). Field::components is 3 for a
+// vector field and for points. Throws std::out_of_range when the snapshot or field does not
+// exist.
 Field read_field(const std::filesystem::path& path, int index, const std::string& name,
                  std::vector<long>& shape);
 // The file's bytes, read under the HDF5 lock so that they form a consistent file.
 std::string read_file_bytes(const std::filesystem::path& path);
 
-// A standalone file with one snapshot's fields (debris fetch --snapshot).
+// A standalone file with one snapshot's fields (debris fetch --snapshot), each field with
+// its own shape (shapes[i] for fields[i]: a particle snapshot's scalar and vector fields
+// differ). Throws std::logic_error when the counts or a field's size do not match.
 void write_snapshot_file(const std::filesystem::path& path, int index, double time,
-                         const std::vector<Field>& fields, const std::vector<long>& shape);
+                         const std::vector<Field>& fields,
+                         const std::vector<std::vector<long>>& shapes);
 
 }  // namespace debris::io
