@@ -59,6 +59,17 @@ target_compile_options(debris PRIVATE ${DEBRIS_WARNINGS})
 target_link_libraries(debris PUBLIC debris_proto Eigen3::Eigen OpenMP::OpenMP_CXX
                                     ${HDF5_C_LIBRARIES} Threads::Threads)
 
+# The particle pair loops are the hot loops of the product: full optimisation for the
+# machine that builds (and runs) them.
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-march=native DEBRIS_HAVE_MARCH_NATIVE)
+set(DEBRIS_HOT_FLAGS -O3)
+if(DEBRIS_HAVE_MARCH_NATIVE)
+  list(APPEND DEBRIS_HOT_FLAGS -march=native)
+endif()
+file(GLOB DEBRIS_SPH_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/sph/*.cpp)
+set_source_files_properties(${DEBRIS_SPH_SRCS} PROPERTIES COMPILE_OPTIONS "${DEBRIS_HOT_FLAGS}")
+
 # --- the daemon, the client library and the CLI --------------------------------------
 file(GLOB SERVER_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*.cpp)
 list(REMOVE_ITEM SERVER_SRCS ${CMAKE_CURRENT_SOURCE_DIR}/server/main.cpp)

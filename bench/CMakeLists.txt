@@ -18,3 +18,7 @@ target_link_libraries(bench_smpm PRIVATE debris benchmark::benchmark)
 add_executable(bench_accuracy bench_accuracy.cpp)
 target_compile_options(bench_accuracy PRIVATE ${DEBRIS_WARNINGS})
 target_link_libraries(bench_accuracy PRIVATE debris)
+
+add_executable(bench_sph bench_sph.cpp)
+target_compile_options(bench_sph PRIVATE ${DEBRIS_WARNINGS})
+target_link_libraries(bench_sph PRIVATE debris benchmark::benchmark)

@@ -1,0 +1,43 @@
+#pragma once
+// Filling geometry with particles at spacing dx (physics/sph-dem.md section 5): fluid blocks on
+// a cubic lattice starting dx/2 inside their faces, and wall markers in `layers` lattice layers
+// behind a surface (depths dx/2, 3dx/2, 5dx/2 for the default ceil(2h/dx) = 3).
+#include <array>
+#include <cstdint>
+#include <memory>
+
+#include "debris/sph/config.hpp"
+#include "debris/sph/equation_of_state.hpp"
+#include "debris/sph/particles.hpp"
+#include "debris/terrain/surface.hpp"
+
+namespace debris::sph {
+
+// Fluid particles at lower + (i + 1/2) dx inside `block`, mass rho dx^3. With `hydrostatic`,
+// rho follows p = rho_0 |g_z| (z_top - z) through the inverse EOS (z_top = the top layer + dx/2,
+// gravity along -z), so that a column starts in equilibrium; else rho = rho_0.
+// Returns how many particles were added; ids continue from `next_id`.
+std::size_t fill_block(ParticleSet& fluid, const Box& block, double dx, const TaitEquation& eos,
+                       double gravity_z, bool hydrostatic, std::uint8_t material,
+                       std::uint32_t& next_id);
+
+// The faces of a box, in the order x-, x+, y-, y+, z-, z+.
+using BoxFaces = std::array<bool, 6>;
+
+// Wall markers around the inside of `box` (a tank): the lattice of `box` continued `layers`
+// layers beyond each selected face, edges and corners included; the fluid lattice of a block
+// with the same lower corner lines up with it.
+std::size_t add_box_walls(MarkerSet& markers, const Box& box, const BoxFaces& faces, double dx,
+                          int layers);
+
+// Markers in `layers` layers behind the plane through `point` with unit outward normal
+// `normal` (pointing into the fluid), on a lattice aligned with the plane, clipped to `clip`.
+std::size_t add_plane_wall(MarkerSet& markers, std::array<double, 3> point,
+                           std::array<double, 3> normal, const Box& clip, double dx, int layers);
+
+// Markers in `layers` layers under a terrain surface, on its bed coordinates
+// [x0, x1] x [y0, y1] at spacing dx, offset along the surface normal.
+std::size_t add_terrain_wall(MarkerSet& markers, const terrain::Surface& surface, double x0,
+                             double x1, double y0, double y1, double dx, int layers);
+
+}  // namespace debris::sph

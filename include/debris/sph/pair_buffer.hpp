@@ -1,0 +1,123 @@
+#pragma once
+// The neighbours of one particle, gathered before its pair terms are evaluated: a branch-free
+// first pass over the candidate runs of the cell grid keeps the pairs with r < 2h (index and
+// x_ij), so that the second pass, the physics, runs over hits only.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "debris/sph/neighbour_grid.hpp"
+
+namespace debris::sph {
+
+struct PairBuffer {
+  std::vector<std::uint32_t> j;
+  std::vector<double> dx, dy, dz, r2;
+  int count = 0;
+
+  void reserve(std::size_t n) {
+    if (j.size() >= n) return;
+    for (auto* a : {&dx, &dy, &dz, &r2}) a->resize(n);
+    j.resize(n);
+  }
+
+  // Collects the particles j != skip of the set at (x, y, z) (structure of arrays) within
+  // sqrt(support2) of (xi, yi, zi), searching cells within `reach` (support + drift since the
+  // sort), with x_ij = x_i - (x_j + periodic shift).
+  void gather(const GridGeometry& grid, const CellRanges& ranges, const double* x, const double* y,
+              const double* z, double xi, double yi, double zi, double reach, double support2,
+              std::uint32_t skip) {
+    count = 0;
+    for_each_candidate_run(grid, ranges, xi, yi, zi, reach,
+                           [&](std::uint32_t b, std::uint32_t e, double sx, double sy, double sz) {
+                             reserve(static_cast<std::size_t>(count) + (e - b));
+                             std::uint32_t* __restrict hj = j.data();
+                             double* __restrict hx = dx.data();
+                             double* __restrict hy = dy.data();
+                             double* __restrict hz = dz.data();
+                             double* __restrict hr = r2.data();
+                             int n = count;
+                             for (std::uint32_t k = b; k < e; ++k) {
+                               const double ddx = xi - (x[k] + sx), ddy = yi - (y[k] + sy),
+                                            ddz = zi - (z[k] + sz);
+                               const double rr = ddx * ddx + ddy * ddy + ddz * ddz;
+                               hj[n] = k;
+                               hx[n] = ddx;
+                               hy[n] = ddy;
+                               hz[n] = ddz;
+                               hr[n] = rr;
+                               n += (rr < support2) & (k != skip);
+                             }
+                             count = n;
+                           });
+  }
+};
+
+// The candidates shared by a group of particles (one cell of the sorted set): the particles
+// of the cells within `reach` of the group's bounding box, packed once with their periodic
+// shift applied, so that each particle of the group selects its neighbours by a plain loop
+// over contiguous arrays (physics/sph-dem.md section 3).
+struct CellCandidates {
+  std::vector<std::uint32_t> j;    // index in the searched set
+  std::vector<double> x, y, z;     // position + periodic shift
+  std::vector<double> r2;          // |x_i - x_j|^2 of the particle being selected
+  std::vector<std::uint32_t> hit;  // positions in the packed arrays of the selected pairs
+  int count = 0, hits = 0;
+
+  void reserve(std::size_t n) {
+    if (j.size() >= n) return;
+    for (auto* a : {&x, &y, &z, &r2}) a->resize(n);
+    j.resize(n);
+    hit.resize(n);
+  }
+
+  // Packs the particles of the set at (px, py, pz) in the cells within `reach` of the box
+  // [lo, hi] (support + drift since the sort: a particle moved by at most the drift is packed
+  // when it lies within the support of the box).
+  void pack(const GridGeometry& grid, const CellRanges& ranges, const double* px, const double* py,
+            const double* pz, const std::array<double, 3>& lo, const std::array<double, 3>& hi,
+            double reach) {
+    count = 0;
+    for_each_candidate_run_box(
+        grid, ranges, lo, hi, reach,
+        [&](std::uint32_t b, std::uint32_t e, double sx, double sy, double sz) {
+          reserve(static_cast<std::size_t>(count) + (e - b));
+          std::uint32_t* __restrict cj = j.data() + count;
+          double* __restrict cx = x.data() + count;
+          double* __restrict cy = y.data() + count;
+          double* __restrict cz = z.data() + count;
+          const std::uint32_t n = e - b;
+          for (std::uint32_t k = 0; k < n; ++k) {
+            cj[k] = b + k;
+            cx[k] = px[b + k] + sx;
+            cy[k] = py[b + k] + sy;
+            cz[k] = pz[b + k] + sz;
+          }
+          count += static_cast<int>(n);
+        });
+  }
+
+  // Selects the packed candidates j != skip within sqrt(support2) of (xi, yi, zi): r2 for all
+  // of them, then their positions in `hit` (in packing order).
+  void select(double xi, double yi, double zi, double support2, std::uint32_t skip) {
+    const int n = count;
+    const std::uint32_t* __restrict cj = j.data();
+    const double* __restrict cx = x.data();
+    const double* __restrict cy = y.data();
+    const double* __restrict cz = z.data();
+    double* __restrict rr = r2.data();
+    for (int k = 0; k < n; ++k) {
+      const double ddx = xi - cx[k], ddy = yi - cy[k], ddz = zi - cz[k];
+      rr[k] = ddx * ddx + ddy * ddy + ddz * ddz;
+    }
+    std::uint32_t* __restrict h = hit.data();
+    int m = 0;
+    for (int k = 0; k < n; ++k) {
+      h[m] = static_cast<std::uint32_t>(k);
+      m += (rr[k] < support2) & (cj[k] != skip);
+    }
+    hits = m;
+  }
+};
+
+}  // namespace debris::sph

@@ -1,0 +1,79 @@
+#pragma once
+// The weakly compressible SPH fluid solver (physics/sph-dem.md sections 3-5, 8, 11): particles
+// sorted by cell, Adami walls, the fluid pair loop, symplectic position-Verlet time stepping
+// with the acoustic, viscous and force limits.
+#include <string>
+#include <vector>
+
+#include "debris/runtime/simulation.hpp"
+#include "debris/sph/config.hpp"
+#include "debris/sph/equation_of_state.hpp"
+#include "debris/sph/fluid_forces.hpp"
+#include "debris/sph/neighbour_grid.hpp"
+#include "debris/sph/particles.hpp"
+
+namespace debris::sph {
+
+// The neighbour grid of a run: cells of half the support over the domain and, along closed
+// axes, every marker; searches reach the support plus half the skin. Throws
+// std::invalid_argument (e.g. for a periodic axis too short for the search).
+GridGeometry neighbour_grid(const Config& config, const MarkerSet& markers);
+
+class ParticleSolver final : public runtime::Simulation {
+ public:
+  // Takes the initial fluid particles (positions, density, mass set; velocities may be set)
+  // and the wall markers. Throws std::invalid_argument for an inconsistent configuration.
+  ParticleSolver(const Config& config, ParticleSet fluid, MarkerSet markers);
+
+  std::string summary() const override;
+  double time() const override { return time_; }
+  long step_count() const override { return steps_; }
+  double stable_time_step() const override;
+  void advance(double dt) override;
+  runtime::Diagnostics diagnostics() const override;
+  io::Mesh mesh() const override;
+  std::vector<runtime::Field> fields() const override;
+  bool state_is_finite() const override;
+
+  const ParticleSet& fluid() const { return fluid_; }
+  const MarkerSet& markers() const { return markers_; }
+  const GridGeometry& grid() const { return grid_; }
+  const TaitEquation& equation_of_state() const { return eos_; }
+  double smoothing_length() const { return h_; }
+  // Fluid that left the domain through a closed side (removed at the end of its step).
+  long removed_count() const { return removed_count_; }
+  double removed_mass() const { return removed_mass_; }
+  // Ordered interacting pairs of the last force evaluation, and evaluations so far.
+  long last_pair_count() const { return pairs_; }
+  long sort_count() const { return sorts_; }
+  // Bytes held by particle, marker and grid arrays (not output buffers).
+  std::size_t bytes() const;
+  // Replace the fluid velocities (an initial velocity field); forces are re-evaluated.
+  void set_velocity(const std::vector<double>& vx, const std::vector<double>& vy,
+                    const std::vector<double>& vz);
+  // Benchmark hook: one force evaluation of the current state (EOS, markers, pair loop).
+  void evaluate_forces();
+
+ private:
+  void sort_particles();
+  void wrap_periodic();
+  void remove_escaped();
+  double max_speed() const;
+  void update_pressure();
+
+  Config config_;
+  double h_;
+  TaitEquation eos_;
+  FluidForceParameters force_parameters_;
+  GridGeometry grid_;
+  ParticleSet fluid_;
+  MarkerSet markers_;
+  CellRanges fluid_cells_, marker_cells_;
+
+  double time_ = 0, last_dt_ = 0, drift_ = 0;
+  long steps_ = 0, pairs_ = 0, sorts_ = 0;
+  long removed_count_ = 0;
+  double removed_mass_ = 0;
+};
+
+}  // namespace debris::sph

@@ -1,0 +1,271 @@
+// The fluid pair loop (physics/sph-dem.md sections 4.1-4.4, 5): one gather per particle over
+// the fluid neighbours and then the wall markers. The options are template parameters, so the
+// inner loops carry no per-pair branch on them.
+#include "debris/sph/fluid_forces.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "debris/sph/fluid_terms.hpp"
+#include "debris/sph/kernels.hpp"
+#include "debris/sph/pair_buffer.hpp"
+
+namespace debris::sph {
+namespace {
+
+struct Accumulator {
+  double ax = 0, ay = 0, az = 0, continuity = 0, diffusion = 0;
+  long pairs = 0;
+};
+
+constexpr long kGroup = 3;
+
+// The terms of one particle's pairs, one entry per pair, summed afterwards.
+struct PairTerms {
+  std::vector<double> continuity, diffusion, ax, ay, az;
+  void reserve(std::size_t n) {
+    if (ax.size() >= n) return;
+    for (auto* a : {&continuity, &diffusion, &ax, &ay, &az}) a->resize(n);
+  }
+};
+
+// Sum of t[0..n) in a fixed order (8 interleaved partial sums, then added in turn), the same
+// for any thread count; the interleaving lets the loop vectorise.
+inline double fixed_order_sum(const double* __restrict t, int n) {
+  double lane[8] = {};
+  int k = 0;
+  for (; k + 8 <= n; k += 8) {
+    for (int l = 0; l < 8; ++l) lane[l] += t[k + l];
+  }
+  for (int l = 0; k + l < n; ++l) lane[l] += t[k + l];
+  return ((lane[0] + lane[1]) + (lane[2] + lane[3])) + ((lane[4] + lane[5]) + (lane[6] + lane[7]));
+}
+
+template <typename Kernel, bool kDiffusion, bool kLaminar>
+struct FluidLoop {
+  const GridGeometry& grid;
+  ParticleSet& f;
+  const CellRanges& fluid_cells;
+  const MarkerSet& m;
+  const CellRanges& marker_cells;
+  const FluidForceParameters& p;
+  Kernel kernel;
+  double support2, eta2, mu_sum;
+
+  // Fluid-fluid pairs of particle i over the packed candidates of its cell: continuity,
+  // density diffusion, pressure, artificial and laminar viscosity.
+  Accumulator fluid_pairs(long i, CellCandidates& c, PairTerms& t, const double* __restrict inv_rho,
+                          const double* __restrict p_rho2) const {
+    const double xi = f.x[i], yi = f.y[i], zi = f.z[i];
+    c.select(xi, yi, zi, support2, static_cast<std::uint32_t>(i));
+    const double* __restrict vx = f.vx.data();
+    const double* __restrict vy = f.vy.data();
+    const double* __restrict vz = f.vz.data();
+    const double* __restrict density = f.density.data();
+    const double* __restrict sound = f.sound_speed.data();
+    const double* __restrict mass = f.mass.data();
+    const std::uint32_t* __restrict hit = c.hit.data();
+    const std::uint32_t* __restrict cj = c.j.data();
+    const double* __restrict cx = c.x.data();
+    const double* __restrict cy = c.y.data();
+    const double* __restrict cz = c.z.data();
+    const double* __restrict cr = c.r2.data();
+    const double vxi = vx[i], vyi = vy[i], vzi = vz[i];
+    const double rho_i = density[i], c_i = sound[i], inv_rho_i = inv_rho[i];
+    const double p_rho2_i = p_rho2[i];
+    const int count = c.hits;
+    t.reserve(static_cast<std::size_t>(c.count));
+    double* __restrict t_cont = t.continuity.data();
+    double* __restrict t_diff = t.diffusion.data();
+    double* __restrict t_ax = t.ax.data();
+    double* __restrict t_ay = t.ay.data();
+    double* __restrict t_az = t.az.data();
+    // Each pair's terms into per-pair arrays (no reduction, so the loop vectorises); the
+    // divisions by r^2 + eta^2 and by rho_bar share one reciprocal.
+    for (int n = 0; n < count; ++n) {
+      const std::uint32_t k = hit[n];
+      const std::uint32_t j = cj[k];
+      const double dx = xi - cx[k], dy = yi - cy[k], dz = zi - cz[k], r2 = cr[k];
+      const double fr = kernel.gradient_factor(std::sqrt(r2));
+      const double dvx = vxi - vx[j], dvy = vyi - vy[j], dvz = vzi - vz[j];
+      const double v_dot_x = dvx * dx + dvy * dy + dvz * dz;
+      const double rho_j = density[j], m_j = mass[j];
+      const double volume_j = m_j * inv_rho[j];
+      const double d2 = r2 + eta2, rho_sum = rho_i + rho_j;
+      const double q = 1.0 / (d2 * rho_sum);
+      const double inv_d2 = q * rho_sum, inv_rho_bar = 2.0 * q * d2;
+      t_cont[n] = continuity_term(volume_j, v_dot_x, fr);
+      if constexpr (kDiffusion) {
+        const double g_dot_x = p.gravity[0] * dx + p.gravity[1] * dy + p.gravity[2] * dz;
+        const double psi =
+            rho_j - rho_i - hydrostatic_density_difference(p.hydrostatic_density, g_dot_x);
+        // density_diffusion_term (fluid_terms.hpp, section 4.1) with 1/(r^2 + eta^2) = inv_d2.
+        t_diff[n] = psi * volume_j * (-fr * r2) * inv_d2;
+      }
+      // artificial_viscosity (fluid_terms.hpp; Monaghan 1992, section 4.3), branch-free: mu = 0
+      // for receding pairs.
+      const double mu = p.h * std::min(v_dot_x, 0.0) * inv_d2;
+      const double pi_ij =
+          (-p.alpha * 0.5 * (c_i + sound[j]) * mu + p.beta * mu * mu) * inv_rho_bar;
+      const double fp = pressure_factor(m_j, p_rho2_i, p_rho2[j], pi_ij, fr);
+      double fax = fp * dx, fay = fp * dy, faz = fp * dz;
+      if constexpr (kLaminar) {
+        // morris_viscosity_factor (fluid_terms.hpp; Morris et al. 1997, section 4.4), with
+        // m_j/(rho_i rho_j) = V_j / rho_i.
+        const double fv = volume_j * inv_rho_i * mu_sum * fr * r2 * inv_d2;
+        fax += fv * dvx;
+        fay += fv * dvy;
+        faz += fv * dvz;
+      }
+      t_ax[n] = fax;
+      t_ay[n] = fay;
+      t_az[n] = faz;
+    }
+    const double continuity = fixed_order_sum(t_cont, count);
+    const double diffusion = kDiffusion ? fixed_order_sum(t_diff, count) : 0.0;
+    const double ax = fixed_order_sum(t_ax, count), ay = fixed_order_sum(t_ay, count),
+                 az = fixed_order_sum(t_az, count);
+    return {ax, ay, az, continuity, diffusion, count};
+  }
+
+  // Fluid-marker pairs (section 5): continuity with the wall's velocity, pressure with the
+  // extrapolated p_k and rho_k, m_k = rho_k V_k; viscous terms with the ghost velocity for
+  // no-slip walls, none (laminar) and the wall velocity (artificial) for free slip.
+  void marker_pairs(long i, CellCandidates& c, Accumulator& acc) const {
+    if (c.count == 0) return;
+    const double xi = f.x[i], yi = f.y[i], zi = f.z[i];
+    c.select(xi, yi, zi, support2, ~std::uint32_t{0});
+    const double vxi = f.vx[i], vyi = f.vy[i], vzi = f.vz[i];
+    const double rho_i = f.density[i], c_i = f.sound_speed[i];
+    const double p_rho2_i = f.pressure[i] / (rho_i * rho_i);
+    const bool no_slip = p.no_slip_walls;
+    double ax = 0, ay = 0, az = 0, continuity = 0;
+    for (int n = 0; n < c.hits; ++n) {
+      const std::uint32_t h = c.hit[n];
+      const std::uint32_t k = c.j[h];
+      const double dx = xi - c.x[h], dy = yi - c.y[h], dz = zi - c.z[h], r2 = c.r2[h];
+      const double fr = kernel.gradient_factor(std::sqrt(r2));
+      const double wall_dot_x =
+          (vxi - m.wall_vx[k]) * dx + (vyi - m.wall_vy[k]) * dy + (vzi - m.wall_vz[k]) * dz;
+      continuity += continuity_term(m.volume[k], wall_dot_x, fr);
+      const double gvx = no_slip ? m.ghost_vx[k] : m.wall_vx[k];
+      const double gvy = no_slip ? m.ghost_vy[k] : m.wall_vy[k];
+      const double gvz = no_slip ? m.ghost_vz[k] : m.wall_vz[k];
+      const double dvx = vxi - gvx, dvy = vyi - gvy, dvz = vzi - gvz;
+      const double v_dot_x = dvx * dx + dvy * dy + dvz * dz;
+      const double rho_k = m.density[k], m_k = rho_k * m.volume[k];
+      const double pi_ik =
+          artificial_viscosity(v_dot_x, r2, eta2, p.h, 0.5 * (c_i + m.sound_speed[k]),
+                               0.5 * (rho_i + rho_k), p.alpha, p.beta);
+      const double fp = pressure_factor(m_k, p_rho2_i, m.pressure[k] / (rho_k * rho_k), pi_ik, fr);
+      ax += fp * dx;
+      ay += fp * dy;
+      az += fp * dz;
+      if constexpr (kLaminar) {
+        if (no_slip) {
+          const double fv = morris_viscosity_factor(m_k, mu_sum, rho_i, rho_k, fr, r2, eta2);
+          ax += fv * dvx;
+          ay += fv * dvy;
+          az += fv * dvz;
+        }
+      }
+    }
+    acc.ax += ax;
+    acc.ay += ay;
+    acc.az += az;
+    acc.continuity += continuity;
+    acc.pairs += c.hits;
+  }
+
+  long run() const {
+    const long n = static_cast<long>(f.size());
+    // Groups of kGroup cells along x (contiguous in the sorted set) share their candidates.
+    const long nx = grid.cells[0], groups_per_row = (nx + kGroup - 1) / kGroup;
+    const long groups = groups_per_row * (grid.cell_count() / nx);
+    const double diffusion_scale = 2.0 * p.delta * p.h * p.sound_speed;  // 2 delta h c_0
+    const double support = std::sqrt(support2);
+    // Per particle, for the pair loop: 1/rho and p/rho^2 (transient, 16 B per particle).
+    std::vector<double> inv_rho(static_cast<std::size_t>(n)), p_rho2(static_cast<std::size_t>(n));
+#pragma omp parallel for schedule(static)
+    for (long i = 0; i < n; ++i) {
+      inv_rho[i] = 1.0 / f.density[i];
+      p_rho2[i] = f.pressure[i] * inv_rho[i] * inv_rho[i];
+    }
+    long pairs = 0;
+#pragma omp parallel reduction(+ : pairs)
+    {
+      CellCandidates fluid, walls;
+      PairTerms terms;
+      // One cell of the sorted set at a time: its particles share the packed candidates. Each
+      // particle's sums run in packing order, whatever thread takes the cell.
+#pragma omp for schedule(dynamic, 64)
+      for (long group = 0; group < groups; ++group) {
+        const long row = group / groups_per_row,
+                   first = row * nx + (group % groups_per_row) * kGroup;
+        const long last = std::min(first + kGroup, (row + 1) * nx);
+        const long b = fluid_cells.start[first], e = fluid_cells.start[last];
+        if (b == e) continue;
+        std::array<double, 3> lo = {f.x[b], f.y[b], f.z[b]}, hi = lo;
+        for (long i = b + 1; i < e; ++i) {
+          lo = {std::min(lo[0], f.x[i]), std::min(lo[1], f.y[i]), std::min(lo[2], f.z[i])};
+          hi = {std::max(hi[0], f.x[i]), std::max(hi[1], f.y[i]), std::max(hi[2], f.z[i])};
+        }
+        fluid.pack(grid, fluid_cells, f.x.data(), f.y.data(), f.z.data(), lo, hi, p.fluid_reach);
+        walls.count = 0;
+        if (m.size() > 0) {
+          walls.pack(grid, marker_cells, m.x.data(), m.y.data(), m.z.data(), lo, hi, support);
+        }
+        for (long i = b; i < e; ++i) {
+          Accumulator acc = fluid_pairs(i, fluid, terms, inv_rho.data(), p_rho2.data());
+          marker_pairs(i, walls, acc);
+          f.density_rate[i] = f.density[i] * acc.continuity + diffusion_scale * acc.diffusion;
+          f.ax[i] = acc.ax + p.gravity[0];
+          f.ay[i] = acc.ay + p.gravity[1];
+          f.az[i] = acc.az + p.gravity[2];
+          pairs += acc.pairs;
+        }
+      }
+    }
+    return pairs;
+  }
+};
+
+template <typename Kernel, bool kDiffusion, bool kLaminar>
+long run_loop(const GridGeometry& grid, ParticleSet& fluid, const CellRanges& fluid_cells,
+              const MarkerSet& markers, const CellRanges& marker_cells,
+              const FluidForceParameters& p) {
+  // eta^2 = 0.01 h^2 (notation of physics/sph-dem.md); mu_i + mu_j = 2 mu for one fluid.
+  const FluidLoop<Kernel, kDiffusion, kLaminar> loop{
+      grid, fluid,       fluid_cells,     markers,          marker_cells,
+      p,    Kernel(p.h), 4.0 * p.h * p.h, 0.01 * p.h * p.h, 2.0 * p.viscosity};
+  return loop.run();
+}
+
+template <typename Kernel>
+long dispatch_options(const GridGeometry& grid, ParticleSet& fluid, const CellRanges& fluid_cells,
+                      const MarkerSet& markers, const CellRanges& marker_cells,
+                      const FluidForceParameters& p) {
+  const bool diffusion = p.delta > 0, laminar = p.viscosity > 0;
+  if (diffusion && laminar)
+    return run_loop<Kernel, true, true>(grid, fluid, fluid_cells, markers, marker_cells, p);
+  if (diffusion)
+    return run_loop<Kernel, true, false>(grid, fluid, fluid_cells, markers, marker_cells, p);
+  if (laminar)
+    return run_loop<Kernel, false, true>(grid, fluid, fluid_cells, markers, marker_cells, p);
+  return run_loop<Kernel, false, false>(grid, fluid, fluid_cells, markers, marker_cells, p);
+}
+
+}  // namespace
+
+long fluid_forces(const GridGeometry& grid, ParticleSet& fluid, const CellRanges& fluid_cells,
+                  const MarkerSet& markers, const CellRanges& marker_cells,
+                  const FluidForceParameters& p) {
+  if (p.kernel == KernelType::wendland_c2) {
+    return dispatch_options<WendlandC2>(grid, fluid, fluid_cells, markers, marker_cells, p);
+  }
+  return dispatch_options<CubicSpline>(grid, fluid, fluid_cells, markers, marker_cells, p);
+}
+
+}  // namespace debris::sph

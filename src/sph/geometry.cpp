@@ -1,0 +1,143 @@
+// Particle and marker lattices (physics/sph-dem.md section 5).
+#include "debris/sph/geometry.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace debris::sph {
+namespace {
+
+long lattice_count(double length, double dx) {
+  // Points at (i + 1/2) dx inside [0, length]; a hair of tolerance for round-off.
+  return static_cast<long>(std::floor(length / dx + 1e-9));
+}
+
+std::array<double, 3> cross(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+
+std::array<double, 3> normalised(std::array<double, 3> a) {
+  const double n = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+  if (!(n > 0)) throw std::invalid_argument("wall normal must be non-zero");
+  return {a[0] / n, a[1] / n, a[2] / n};
+}
+
+bool inside(const Box& b, double x, double y, double z) {
+  return x >= b.lower[0] && x <= b.upper[0] && y >= b.lower[1] && y <= b.upper[1] &&
+         z >= b.lower[2] && z <= b.upper[2];
+}
+
+}  // namespace
+
+std::size_t fill_block(ParticleSet& fluid, const Box& block, double dx, const TaitEquation& eos,
+                       double gravity_z, bool hydrostatic, std::uint8_t material,
+                       std::uint32_t& next_id) {
+  const long nx = lattice_count(block.upper[0] - block.lower[0], dx);
+  const long ny = lattice_count(block.upper[1] - block.lower[1], dx);
+  const long nz = lattice_count(block.upper[2] - block.lower[2], dx);
+  const double rho0 = eos.reference_density(), volume = dx * dx * dx;
+  const double z_top = block.lower[2] + nz * dx;
+  fluid.reserve(fluid.size() + static_cast<std::size_t>(nx * ny * nz));
+  for (long k = 0; k < nz; ++k) {
+    const double z = block.lower[2] + (k + 0.5) * dx;
+    // p = rho_0 |g| (z_top - z) (hydrostatic column; section 12.1).
+    const double rho = hydrostatic ? eos.density(rho0 * std::abs(gravity_z) * (z_top - z)) : rho0;
+    for (long j = 0; j < ny; ++j) {
+      for (long i = 0; i < nx; ++i) {
+        fluid.add(block.lower[0] + (i + 0.5) * dx, block.lower[1] + (j + 0.5) * dx, z, rho,
+                  rho * volume, Phase::fluid, material, next_id++);
+      }
+    }
+  }
+  return static_cast<std::size_t>(nx * ny * nz);
+}
+
+std::size_t add_box_walls(MarkerSet& markers, const Box& box, const BoxFaces& faces, double dx,
+                          int layers) {
+  long n[3], lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    n[a] = lattice_count(box.upper[a] - box.lower[a], dx);
+    lo[a] = faces[2 * a] ? -layers : 0;
+    hi[a] = faces[2 * a + 1] ? n[a] + layers : n[a];
+  }
+  const double volume = dx * dx * dx;
+  std::size_t added = 0;
+  for (long k = lo[2]; k < hi[2]; ++k) {
+    for (long j = lo[1]; j < hi[1]; ++j) {
+      for (long i = lo[0]; i < hi[0]; ++i) {
+        const bool interior = i >= 0 && i < n[0] && j >= 0 && j < n[1] && k >= 0 && k < n[2];
+        if (interior) continue;
+        markers.add(box.lower[0] + (i + 0.5) * dx, box.lower[1] + (j + 0.5) * dx,
+                    box.lower[2] + (k + 0.5) * dx, volume);
+        ++added;
+      }
+    }
+  }
+  return added;
+}
+
+std::size_t add_plane_wall(MarkerSet& markers, std::array<double, 3> point,
+                           std::array<double, 3> normal, const Box& clip, double dx, int layers) {
+  const auto nrm = normalised(normal);
+  // Tangents: any vector not parallel to the normal, crossed twice.
+  const std::array<double, 3> helper =
+      std::abs(nrm[2]) < 0.9 ? std::array<double, 3>{0, 0, 1} : std::array<double, 3>{1, 0, 0};
+  const auto t1 = normalised(cross(helper, nrm));
+  const auto t2 = cross(nrm, t1);
+  // Cover the clip box: its diagonal bounds the tangential extent around `point`.
+  double diagonal = 0;
+  for (int a = 0; a < 3; ++a) diagonal += std::pow(clip.upper[a] - clip.lower[a], 2);
+  diagonal = std::sqrt(diagonal);
+  double centre[3];
+  for (int a = 0; a < 3; ++a) centre[a] = 0.5 * (clip.lower[a] + clip.upper[a]) - point[a];
+  const double c1 = centre[0] * t1[0] + centre[1] * t1[1] + centre[2] * t1[2];
+  const double c2 = centre[0] * t2[0] + centre[1] * t2[1] + centre[2] * t2[2];
+  const long reach = static_cast<long>(std::ceil(diagonal / dx)) + 1;
+  const long a0 = static_cast<long>(std::floor(c1 / dx)) - reach, a1 = a0 + 2 * reach;
+  const long b0 = static_cast<long>(std::floor(c2 / dx)) - reach, b1 = b0 + 2 * reach;
+  const double volume = dx * dx * dx;
+  std::size_t added = 0;
+  for (int l = 0; l < layers; ++l) {
+    const double depth = (l + 0.5) * dx;
+    for (long b = b0; b < b1; ++b) {
+      for (long a = a0; a < a1; ++a) {
+        double p[3];
+        for (int d = 0; d < 3; ++d) {
+          p[d] = point[d] + (a + 0.5) * dx * t1[d] + (b + 0.5) * dx * t2[d] - depth * nrm[d];
+        }
+        if (!inside(clip, p[0], p[1], p[2])) continue;
+        markers.add(p[0], p[1], p[2], volume);
+        ++added;
+      }
+    }
+  }
+  return added;
+}
+
+std::size_t add_terrain_wall(MarkerSet& markers, const terrain::Surface& surface, double x0,
+                             double x1, double y0, double y1, double dx, int layers) {
+  const long nx = lattice_count(x1 - x0, dx), ny = lattice_count(y1 - y0, dx);
+  const double volume = dx * dx * dx, e = 1e-3 * dx;
+  std::size_t added = 0;
+  for (long j = 0; j < ny; ++j) {
+    for (long i = 0; i < nx; ++i) {
+      const double x = x0 + (i + 0.5) * dx, y = y0 + (j + 0.5) * dx;
+      const auto p = surface.position(x, y);
+      // Normal = d position/dx x d position/dy by central differences, pointing up.
+      const auto px0 = surface.position(x - e, y), px1 = surface.position(x + e, y);
+      const auto py0 = surface.position(x, y - e), py1 = surface.position(x, y + e);
+      const std::array<double, 3> tx = {px1[0] - px0[0], px1[1] - px0[1], px1[2] - px0[2]};
+      const std::array<double, 3> ty = {py1[0] - py0[0], py1[1] - py0[1], py1[2] - py0[2]};
+      auto n = normalised(cross(tx, ty));
+      if (n[2] < 0) n = {-n[0], -n[1], -n[2]};
+      for (int l = 0; l < layers; ++l) {
+        const double depth = (l + 0.5) * dx;
+        markers.add(p[0] - depth * n[0], p[1] - depth * n[1], p[2] - depth * n[2], volume);
+        ++added;
+      }
+    }
+  }
+  return added;
+}
+
+}  // namespace debris::sph

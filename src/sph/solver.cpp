@@ -1,0 +1,347 @@
+// Weakly compressible SPH solver (physics/sph-dem.md sections 3-5, 8, 11).
+#include "debris/sph/solver.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <utility>
+
+#include "debris/sph/walls.hpp"
+
+namespace debris::sph {
+namespace {
+
+[[noreturn]] void invalid(const std::string& what) { throw std::invalid_argument("SPH: " + what); }
+
+const Config& validated(const Config& c) {
+  if (!(c.spacing > 0) || !std::isfinite(c.spacing)) invalid("spacing must be > 0");
+  const Numerics& n = c.numerics;
+  if (!(n.h_over_dx >= 1.0 && n.h_over_dx <= 2.0)) invalid("h_over_dx must lie in [1, 2]");
+  if (!(c.fluid.reference_density > 0)) invalid("reference density must be > 0");
+  if (!(c.fluid.sound_speed > 0) || !std::isfinite(c.fluid.sound_speed)) {
+    invalid("sound speed must be > 0");
+  }
+  if (!(c.fluid.viscosity >= 0)) invalid("viscosity must be >= 0");
+  if (!(n.cfl > 0 && n.cfl <= 1)) invalid("cfl must lie in (0, 1]");
+  if (!(n.delta >= 0) || !(n.alpha >= 0) || !(n.beta >= 0)) {
+    invalid("delta, alpha and beta must be >= 0");
+  }
+  if (!(n.skin >= 0 && n.skin <= 1)) invalid("skin must lie in [0, 1]");
+  return c;
+}
+
+double squared_speed(double vx, double vy, double vz) { return vx * vx + vy * vy + vz * vz; }
+
+}  // namespace
+
+GridGeometry neighbour_grid(const Config& c, const MarkerSet& markers) {
+  const double support = 2.0 * c.numerics.h_over_dx * c.spacing;
+  std::array<double, 3> lower = c.domain.lower, upper = c.domain.upper;
+  const std::vector<double>* coordinate[3] = {&markers.x, &markers.y, &markers.z};
+  for (int a = 0; a < 3; ++a) {
+    if (c.periodic[a]) continue;
+    for (double v : *coordinate[a]) {
+      lower[a] = std::min(lower[a], v);
+      upper[a] = std::max(upper[a], v);
+    }
+    upper[a] = std::nextafter(upper[a], std::numeric_limits<double>::infinity());
+  }
+  // Cells of half the support; searches reach the support plus the drift allowed between sorts.
+  return GridGeometry::make(lower, upper, c.periodic, 0.5 * support,
+                            support * (1.0 + 0.5 * c.numerics.skin));
+}
+
+ParticleSolver::ParticleSolver(const Config& config, ParticleSet fluid, MarkerSet markers)
+    : config_(validated(config)),
+      h_(config.numerics.h_over_dx * config.spacing),
+      eos_(config.fluid.reference_density, config.fluid.sound_speed, config.fluid.gamma,
+           config.fluid.background_pressure),
+      grid_(neighbour_grid(config, markers)),
+      fluid_(std::move(fluid)),
+      markers_(std::move(markers)) {
+  FluidForceParameters& p = force_parameters_;
+  p.kernel = config_.numerics.kernel;
+  p.h = h_;
+  p.sound_speed = config_.fluid.sound_speed;
+  const DensityDiffusion diffusion = config_.numerics.density_diffusion;
+  p.delta = diffusion == DensityDiffusion::none ? 0.0 : config_.numerics.delta;
+  p.hydrostatic_density = diffusion == DensityDiffusion::fourtakas
+                              ? config_.fluid.reference_density /
+                                    (config_.fluid.sound_speed * config_.fluid.sound_speed)
+                              : 0.0;
+  p.alpha = config_.numerics.alpha;
+  p.beta = config_.numerics.beta;
+  p.viscosity =
+      config_.numerics.laminar == LaminarViscosity::morris ? config_.fluid.viscosity : 0.0;
+  p.no_slip_walls = config_.numerics.no_slip_walls;
+  p.gravity = config_.gravity;
+  for (std::size_t i = 0; i < fluid_.size(); ++i) {
+    if (!(fluid_.density[i] > 0) || !(fluid_.mass[i] > 0)) {
+      invalid("every particle needs a positive density and mass");
+    }
+  }
+  // Markers never move: sort them once.
+  std::vector<std::uint32_t> cells;
+  const auto order = sort_by_cell(grid_, markers_.x, markers_.y, markers_.z, cells, marker_cells_);
+  markers_.permute(order);
+  markers_.cell.swap(cells);
+  markers_.shrink_to_fit();
+  wrap_periodic();
+  remove_escaped();
+  fluid_.shrink_to_fit();
+  sort_particles();
+  evaluate_forces();
+}
+
+std::string ParticleSolver::summary() const {
+  return "particles/sph " + std::to_string(fluid_.size()) + " fluid particles, " +
+         std::to_string(markers_.size()) +
+         " wall markers, dx = " + std::to_string(config_.spacing) + " m";
+}
+
+void ParticleSolver::sort_particles() {
+  std::vector<std::uint32_t> cells;
+  const auto order = sort_by_cell(grid_, fluid_.x, fluid_.y, fluid_.z, cells, fluid_cells_);
+  fluid_.permute(order);
+  fluid_.cell.swap(cells);
+  drift_ = 0;
+  ++sorts_;
+}
+
+void ParticleSolver::wrap_periodic() {
+  const long n = static_cast<long>(fluid_.size());
+  std::vector<double>* coordinate[3] = {&fluid_.x, &fluid_.y, &fluid_.z};
+  bool wrapped = false;
+  for (int a = 0; a < 3; ++a) {
+    if (!config_.periodic[a]) continue;
+    double* v = coordinate[a]->data();
+#pragma omp parallel for schedule(static) reduction(|| : wrapped)
+    for (long i = 0; i < n; ++i) {
+      const double w = grid_.wrap(a, v[i]);
+      wrapped = wrapped || w != v[i];
+      v[i] = w;
+    }
+  }
+  // A wrapped particle is no longer in the cell it was sorted into: sort again.
+  if (wrapped) drift_ = std::numeric_limits<double>::infinity();
+}
+
+void ParticleSolver::remove_escaped() {
+  const Box& box = config_.domain;
+  bool any = false;
+  for (std::size_t i = 0; i < fluid_.size(); ++i) {
+    const double p[3] = {fluid_.x[i], fluid_.y[i], fluid_.z[i]};
+    bool outside = false;
+    for (int a = 0; a < 3; ++a) {
+      if (!config_.periodic[a] && !(p[a] >= box.lower[a] && p[a] <= box.upper[a])) outside = true;
+    }
+    if (outside) {
+      fluid_.flags[i] |= flag_remove;
+      removed_mass_ += fluid_.mass[i];
+      ++removed_count_;
+      any = true;
+    }
+  }
+  if (any) {
+    fluid_.remove_flagged();
+    drift_ = std::numeric_limits<double>::infinity();  // the cell ranges are stale: sort
+  }
+}
+
+void ParticleSolver::update_pressure() {
+  const long n = static_cast<long>(fluid_.size());
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < n; ++i) {
+    fluid_.pressure[i] = eos_.pressure(fluid_.density[i]);
+    fluid_.sound_speed[i] = eos_.sound_speed(fluid_.density[i]);
+  }
+}
+
+void ParticleSolver::evaluate_forces() {
+  // Sort again once a particle may have drifted half the skin (section 3); until then the
+  // searches widen by the drift.
+  const double support = 2.0 * h_;
+  if (drift_ > 0.5 * config_.numerics.skin * support) sort_particles();
+  force_parameters_.fluid_reach = support + drift_;
+  update_pressure();
+  if (markers_.size() > 0) {
+    extrapolate_to_markers(grid_, fluid_, fluid_cells_, markers_, config_.numerics.kernel, h_,
+                           support + drift_, eos_, config_.gravity);
+  }
+  pairs_ = fluid_forces(grid_, fluid_, fluid_cells_, markers_, marker_cells_, force_parameters_);
+}
+
+double ParticleSolver::max_speed() const {
+  const long n = static_cast<long>(fluid_.size());
+  double v2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : v2)
+  for (long i = 0; i < n; ++i)
+    v2 = std::max(v2, squared_speed(fluid_.vx[i], fluid_.vy[i], fluid_.vz[i]));
+  return std::sqrt(v2);
+}
+
+double ParticleSolver::stable_time_step() const {
+  // dt = min(cfl h/(c_max + U_max), 0.125 h^2/nu, 0.25 sqrt(h/|a|_max)), growing by at most
+  // 1.1 per step (section 11).
+  const long n = static_cast<long>(fluid_.size());
+  double c_max = config_.fluid.sound_speed, v2 = 0, a2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : c_max, v2, a2)
+  for (long i = 0; i < n; ++i) {
+    c_max = std::max(c_max, fluid_.sound_speed[i]);
+    v2 = std::max(v2, squared_speed(fluid_.vx[i], fluid_.vy[i], fluid_.vz[i]));
+    a2 = std::max(a2, squared_speed(fluid_.ax[i], fluid_.ay[i], fluid_.az[i]));
+  }
+  const Numerics& num = config_.numerics;
+  double dt = num.cfl * h_ / (c_max + std::sqrt(v2));
+  const double nu = force_parameters_.viscosity / config_.fluid.reference_density;
+  if (nu > 0) dt = std::min(dt, num.viscous_number * h_ * h_ / nu);
+  if (a2 > 0) dt = std::min(dt, num.force_number * std::sqrt(h_ / std::sqrt(a2)));
+  if (last_dt_ > 0) dt = std::min(dt, 1.1 * last_dt_);
+  return dt;
+}
+
+void ParticleSolver::advance(double dt) {
+  if (!(dt > 0) || !std::isfinite(dt)) invalid("time step must be finite and > 0");
+  ParticleSet& f = fluid_;
+  const long n = static_cast<long>(f.size());
+  const double half = 0.5 * dt;
+  // Predictor (section 11): x^{n+1/2} = x^n + dt/2 v^n, v^{n+1/2} = v^n + dt/2 a^n,
+  // rho^{n+1/2} = rho^n + dt/2 D rho^n.
+  const double speed_n = max_speed();
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < n; ++i) {
+    f.x_n[i] = f.x[i];
+    f.y_n[i] = f.y[i];
+    f.z_n[i] = f.z[i];
+    f.vx_n[i] = f.vx[i];
+    f.vy_n[i] = f.vy[i];
+    f.vz_n[i] = f.vz[i];
+    f.density_n[i] = f.density[i];
+    f.x[i] += half * f.vx[i];
+    f.y[i] += half * f.vy[i];
+    f.z[i] += half * f.vz[i];
+    f.vx[i] += half * f.ax[i];
+    f.vy[i] += half * f.ay[i];
+    f.vz[i] += half * f.az[i];
+    f.density[i] += half * f.density_rate[i];
+  }
+  wrap_periodic();
+  drift_ += half * speed_n;
+  evaluate_forces();
+  // Corrector: v^{n+1} = v^n + dt a^{n+1/2}; x^{n+1} = x^{n+1/2} + dt/2 v^{n+1};
+  // rho^{n+1} = rho^n (2 - eps)/(2 + eps), eps = -(D rho^{n+1/2}/rho^{n+1/2}) dt.
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < n; ++i) {
+    f.vx[i] = f.vx_n[i] + dt * f.ax[i];
+    f.vy[i] = f.vy_n[i] + dt * f.ay[i];
+    f.vz[i] = f.vz_n[i] + dt * f.az[i];
+    f.x[i] += half * f.vx[i];
+    f.y[i] += half * f.vy[i];
+    f.z[i] += half * f.vz[i];
+    const double eps = -(f.density_rate[i] / f.density[i]) * dt;
+    f.density[i] = f.density_n[i] * (2.0 - eps) / (2.0 + eps);
+  }
+  wrap_periodic();
+  remove_escaped();
+  drift_ += half * max_speed();
+  evaluate_forces();
+  last_dt_ = dt;
+  time_ += dt;
+  ++steps_;
+}
+
+void ParticleSolver::set_velocity(const std::vector<double>& vx, const std::vector<double>& vy,
+                                  const std::vector<double>& vz) {
+  if (vx.size() != fluid_.size() || vy.size() != fluid_.size() || vz.size() != fluid_.size()) {
+    invalid("set_velocity: size mismatch");
+  }
+  fluid_.vx = vx;
+  fluid_.vy = vy;
+  fluid_.vz = vz;
+  evaluate_forces();
+}
+
+runtime::Diagnostics ParticleSolver::diagnostics() const {
+  const ParticleSet& f = fluid_;
+  const double rho0 = eos_.reference_density();
+  double mass = 0, kinetic = 0, potential = 0, v2 = 0;
+  double rho_min = f.size() ? std::numeric_limits<double>::infinity() : rho0;
+  double rho_max = f.size() ? 0.0 : rho0;
+  const auto& g = config_.gravity;
+  for (std::size_t i = 0; i < f.size(); ++i) {  // serial, fixed order
+    const double s2 = squared_speed(f.vx[i], f.vy[i], f.vz[i]);
+    mass += f.mass[i];
+    kinetic += 0.5 * f.mass[i] * s2;
+    potential -= f.mass[i] * (g[0] * f.x[i] + g[1] * f.y[i] + g[2] * f.z[i]);  // -m g . x
+    v2 = std::max(v2, s2);
+    rho_min = std::min(rho_min, f.density[i]);
+    rho_max = std::max(rho_max, f.density[i]);
+  }
+  return {{"mass", mass},
+          {"fluid_particles", static_cast<double>(f.size())},
+          {"wall_markers", static_cast<double>(markers_.size())},
+          {"removed_particles", static_cast<double>(removed_count_)},
+          {"removed_mass", removed_mass_},
+          {"kinetic_energy", kinetic},
+          {"potential_energy", potential},
+          {"max_speed", std::sqrt(v2)},
+          {"min_density_ratio", rho_min / rho0},
+          {"max_density_ratio", rho_max / rho0},
+          {"dt", last_dt_},
+          {"neighbours_per_particle", f.size() ? static_cast<double>(pairs_) / f.size() : 0.0}};
+}
+
+io::Mesh ParticleSolver::mesh() const {
+  io::Mesh m;
+  m.topology = io::Topology::polyvertex;
+  m.centring = io::Centring::node;
+  const std::size_t n = fluid_.size();
+  m.field_shape = {static_cast<long>(n)};
+  m.nodes.resize(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    m.nodes[3 * i] = fluid_.x[i];
+    m.nodes[3 * i + 1] = fluid_.y[i];
+    m.nodes[3 * i + 2] = fluid_.z[i];
+  }
+  return m;
+}
+
+std::vector<runtime::Field> ParticleSolver::fields() const {
+  const ParticleSet& f = fluid_;
+  const std::size_t n = f.size();
+  std::vector<double> velocity(3 * n), phase(n), id(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    velocity[3 * i] = f.vx[i];
+    velocity[3 * i + 1] = f.vy[i];
+    velocity[3 * i + 2] = f.vz[i];
+    phase[i] = static_cast<double>(f.phase[i]);
+    id[i] = static_cast<double>(f.id[i]);
+  }
+  std::vector<runtime::Field> out;
+  out.push_back({"velocity", "m/s", std::move(velocity), 3});
+  out.push_back({"density", "kg/m^3", f.density});
+  out.push_back({"pressure", "Pa", f.pressure});
+  out.push_back({"phase", "1", std::move(phase)});
+  out.push_back({"id", "1", std::move(id)});
+  return out;
+}
+
+bool ParticleSolver::state_is_finite() const {
+  const ParticleSet& f = fluid_;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    if (!std::isfinite(f.x[i] + f.y[i] + f.z[i] + f.vx[i] + f.vy[i] + f.vz[i] + f.density[i])) {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::size_t ParticleSolver::bytes() const {
+  return fluid_.bytes() + markers_.bytes() +
+         (fluid_cells_.start.capacity() + marker_cells_.start.capacity()) * sizeof(std::uint32_t);
+}
+
+}  // namespace debris::sph

@@ -1,0 +1,104 @@
+// Adami et al. (2012) wall extrapolation (physics/sph-dem.md section 5).
+#include "debris/sph/walls.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "debris/sph/pair_buffer.hpp"
+
+namespace debris::sph {
+namespace {
+
+// One marker k over the packed fluid candidates of its group.
+template <typename Kernel>
+void extrapolate_one_marker(const ParticleSet& f, MarkerSet& m, const Kernel& kernel,
+                            double support2, const TaitEquation& eos, std::array<double, 3> g,
+                            long k, CellCandidates& c) {
+  const double xk = m.x[k], yk = m.y[k], zk = m.z[k];
+  c.select(xk, yk, zk, support2, ~std::uint32_t{0});
+  const double* __restrict pressure = f.pressure.data();
+  const double* __restrict density = f.density.data();
+  const double* __restrict fvx = f.vx.data();
+  const double* __restrict fvy = f.vy.data();
+  const double* __restrict fvz = f.vz.data();
+  double sum_w = 0, sum_pw = 0, rx = 0, ry = 0, rz = 0, vx = 0, vy = 0, vz = 0;
+  for (int n = 0; n < c.hits; ++n) {
+    const std::uint32_t h = c.hit[n], j = c.j[h];
+    const double dx = xk - c.x[h], dy = yk - c.y[h], dz = zk - c.z[h];
+    const double w = kernel.value(std::sqrt(c.r2[h]));
+    sum_w += w;
+    sum_pw += pressure[j] * w;
+    const double rho_w = density[j] * w;
+    rx += rho_w * dx;
+    ry += rho_w * dy;
+    rz += rho_w * dz;
+    vx += fvx[j] * w;
+    vy += fvy[j] * w;
+    vz += fvz[j] * w;
+  }
+  if (sum_w > 0) {
+    const double p = (sum_pw + g[0] * rx + g[1] * ry + g[2] * rz) / sum_w;
+    m.pressure[k] = std::max(p, 0.0);
+    m.ghost_vx[k] = 2.0 * m.wall_vx[k] - vx / sum_w;
+    m.ghost_vy[k] = 2.0 * m.wall_vy[k] - vy / sum_w;
+    m.ghost_vz[k] = 2.0 * m.wall_vz[k] - vz / sum_w;
+  } else {
+    m.pressure[k] = 0.0;
+    m.ghost_vx[k] = m.wall_vx[k];
+    m.ghost_vy[k] = m.wall_vy[k];
+    m.ghost_vz[k] = m.wall_vz[k];
+  }
+  m.density[k] = eos.density(m.pressure[k]);
+  m.sound_speed[k] = eos.sound_speed(m.density[k]);
+}
+
+template <typename Kernel>
+void extrapolate(const GridGeometry& grid, const ParticleSet& f, const CellRanges& fluid_cells,
+                 MarkerSet& m, const Kernel kernel, double support2, double reach,
+                 const TaitEquation& eos, std::array<double, 3> g) {
+  const long n = static_cast<long>(m.size());
+  // Groups of markers in 3 consecutive cells along x (the markers are sorted by cell) share
+  // their packed fluid candidates.
+  constexpr std::uint32_t kGroup = 3;
+  const std::uint32_t nx = static_cast<std::uint32_t>(grid.cells[0]);
+  const auto group_of = [&](std::uint32_t cell) { return cell / nx * nx + cell % nx / kGroup; };
+  std::vector<long> first;
+  for (long k = 0; k < n; ++k) {
+    if (k == 0 || group_of(m.cell[k]) != group_of(m.cell[k - 1])) first.push_back(k);
+  }
+  first.push_back(n);
+  const long groups = static_cast<long>(first.size()) - 1;
+#pragma omp parallel
+  {
+    CellCandidates c;
+#pragma omp for schedule(dynamic, 16)
+    for (long group = 0; group < groups; ++group) {
+      const long b = first[group], e = first[group + 1];
+      std::array<double, 3> lo = {m.x[b], m.y[b], m.z[b]}, hi = lo;
+      for (long k = b + 1; k < e; ++k) {
+        lo = {std::min(lo[0], m.x[k]), std::min(lo[1], m.y[k]), std::min(lo[2], m.z[k])};
+        hi = {std::max(hi[0], m.x[k]), std::max(hi[1], m.y[k]), std::max(hi[2], m.z[k])};
+      }
+      c.pack(grid, fluid_cells, f.x.data(), f.y.data(), f.z.data(), lo, hi, reach);
+      for (long k = b; k < e; ++k) extrapolate_one_marker(f, m, kernel, support2, eos, g, k, c);
+    }
+  }
+}
+
+}  // namespace
+
+void extrapolate_to_markers(const GridGeometry& grid, const ParticleSet& fluid,
+                            const CellRanges& fluid_cells, MarkerSet& markers, KernelType kernel,
+                            double h, double reach, const TaitEquation& eos,
+                            std::array<double, 3> gravity) {
+  const double support2 = 4.0 * h * h;
+  if (kernel == KernelType::wendland_c2) {
+    extrapolate(grid, fluid, fluid_cells, markers, WendlandC2(h), support2, reach, eos, gravity);
+  } else {
+    extrapolate(grid, fluid, fluid_cells, markers, CubicSpline(h), support2, reach, eos, gravity);
+  }
+}
+
+}  // namespace debris::sph

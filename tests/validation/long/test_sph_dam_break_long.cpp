@@ -1,0 +1,79 @@
+// Long validation: the dam break of Koshizuka & Oka (1996) (physics/sph-dem.md section 12.4) with
+// the weakly compressible SPH fluid, front position against the experiment. Label `long`.
+// DEBRIS_DAM_BREAK_RESOLUTION=<L/dx> (default 20; the physics file asks for 40).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "../sph_helpers.hpp"
+
+namespace {
+using namespace debris;
+using namespace debris::sph;
+
+constexpr double kG = 9.81;
+
+// Front: the largest x among fluid particles within 2 dx of the bed that are not spray, plus
+// dx/2, the extent of a particle (at T = 0 the water face is at x = L, the last centre at
+// L - dx/2).
+// Section 12.4 counts >= 10 neighbours, half the interior count of a 2D calculation; in 3D a
+// single sheet of particles already has ~20, so the 3D criterion is half the interior count,
+// (1/2)(4/3) pi (2h/dx)^3 = 37 at h/dx = 1.3.
+double dam_break_front(const ParticleSolver& s, double dx) {
+  const ParticleSet& f = s.fluid();
+  const double h = s.smoothing_length(), support2 = 4 * h * h;
+  const int bulk = static_cast<int>(0.5 * 4.0 / 3.0 * M_PI * std::pow(2 * h / dx, 3));
+  const double period = s.grid().upper[1] - s.grid().lower[1];
+  double front = 0;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    if (f.z[i] > 2 * dx || f.x[i] <= front) continue;
+    int neighbours = 0;
+    for (std::size_t j = 0; j < f.size() && neighbours < bulk; ++j) {
+      const double r2 = std::pow(f.x[i] - f.x[j], 2) + std::pow(f.z[i] - f.z[j], 2) +
+                        std::pow(std::remainder(f.y[i] - f.y[j], period), 2);
+      if (j != i && r2 < support2) ++neighbours;
+    }
+    if (neighbours >= bulk) front = f.x[i];
+  }
+  return front + 0.5 * dx;
+}
+
+// Column L = 0.146 m wide and 2L high against the x_min wall of a tank 4L long, Adami walls,
+// slab 9 dx thick periodic in y, c_0 = 20 sqrt(2 g L), hydrostatic start, defaults otherwise.
+TEST(SphDamBreakLong, FrontFollowsKoshizukaOka) {
+  const char* env = std::getenv("DEBRIS_DAM_BREAK_RESOLUTION");
+  const double resolution = env ? std::atof(env) : 20.0;
+  const double column = 0.146, dx = column / resolution, slab = 9 * dx;
+  Config c;
+  c.spacing = dx;
+  c.fluid.sound_speed = 20 * std::sqrt(kG * 2 * column);
+  c.fluid.viscosity = 1e-3;
+  c.domain = {{0, 0, 0}, {4 * column, slab, 3 * column}};
+  c.periodic = {false, true, false};
+  const TaitEquation eos(c.fluid.reference_density, c.fluid.sound_speed);
+  ParticleSet fluid;
+  MarkerSet markers;
+  std::uint32_t id = 0;
+  fill_block(fluid, {{0, 0, 0}, {column, slab, 2 * column}}, dx, eos, -kG, true, 0, id);
+  add_box_walls(markers, c.domain, {true, true, false, false, true, false}, dx, 3);
+  ParticleSolver s(c, std::move(fluid), std::move(markers));
+  std::printf("dam break: %s\n", s.summary().c_str());
+  // Experiment (section 12.4): Z = x_front / L at T = t sqrt(2 g / L).
+  const double T[] = {0.381, 0.769, 1.153, 1.537, 1.935, 2.323, 2.719, 3.096};
+  const double Z[] = {1.111, 1.252, 1.505, 1.892, 2.241, 2.615, 3.003, 3.624};
+  const double mass0 = test::total_mass(s.fluid());
+  for (int k = 0; k < 8; ++k) {
+    test::run_sph_to(s, T[k] / std::sqrt(2 * kG / column));
+    const double z = dam_break_front(s, dx) / column;
+    std::printf("dam break T = %.3f: Z = %.3f, experiment %.3f, signed difference %+.1f%%\n", T[k],
+                z, Z[k], 100 * (z - Z[k]) / Z[k]);
+    EXPECT_NEAR(z, Z[k], 0.10 * Z[k]) << "T = " << T[k];
+  }
+  EXPECT_EQ(test::total_mass(s.fluid()), mass0);
+  EXPECT_EQ(s.removed_count(), 0);
+  EXPECT_TRUE(s.state_is_finite());
+}
+
+}  // namespace

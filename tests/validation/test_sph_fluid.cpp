@@ -1,0 +1,235 @@
+// Validation of the weakly compressible SPH fluid (physics/sph-dem.md section 12): the
+// hydrostatic tank, body-force-driven Poiseuille flow, and conservation and thread-count
+// independence in a closed sloshing tank. The Koshizuka & Oka dam break is a long validation
+// (tests/validation/long/test_sph_dam_break_long.cpp).
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "sph_helpers.hpp"
+
+namespace {
+using namespace debris;
+using namespace debris::sph;
+using test::layer_means;
+using test::run_sph_to;
+
+constexpr double kG = 9.81;
+
+// ---- 12.1 Hydrostatic tank ----------------------------------------------------------------
+
+struct TankResult {
+  double worst_layer_error;  // max |<p>_layer - rho_0 g (H - z)| / (rho_0 g H), layers > 2h deep
+  double max_speed;          // after the first 10 crossings, over sqrt(g H)
+  double surface_drift;      // |top layer mean z - its start| / dx at the end
+  bool penetrated;
+};
+
+// Water of depth H = 0.1 m (H/dx = 20) in a tank 0.1 m long with Adami walls on x and the bottom,
+// periodic slab in y, c_0 = 10 sqrt(g H), started hydrostatic, run for 20 acoustic crossings
+// H/c_0; artificial viscosity alpha = 0.1 damps the start-up wave.
+TankResult hydrostatic_tank(DensityDiffusion diffusion, double h_over_dx) {
+  const double dx = 0.005, depth = 0.1, length = 0.1, slab = 0.05;
+  Config c;
+  c.spacing = dx;
+  c.fluid.sound_speed = 10 * std::sqrt(kG * depth);
+  c.fluid.viscosity = 0;
+  c.numerics.alpha = 0.1;
+  c.numerics.h_over_dx = h_over_dx;
+  c.numerics.density_diffusion = diffusion;
+  c.domain = {{0, 0, 0}, {length, slab, 2 * depth}};
+  c.periodic = {false, true, false};
+  const TaitEquation eos(c.fluid.reference_density, c.fluid.sound_speed);
+  ParticleSet fluid;
+  MarkerSet markers;
+  std::uint32_t id = 0;
+  fill_block(fluid, {{0, 0, 0}, {length, slab, depth}}, dx, eos, -kG, true, 0, id);
+  add_box_walls(markers, c.domain, {true, true, false, false, true, false}, dx, 3);
+  ParticleSolver s(c, std::move(fluid), std::move(markers));
+  const int layers = static_cast<int>(std::lround(depth / dx));
+  const auto z_of = [&](std::size_t i) { return s.fluid().z[i]; };
+  const double top0 = layer_means(s.fluid(), dx, layers, z_of)[layers - 1];
+  const double crossing = depth / c.fluid.sound_speed;
+  TankResult r{0, 0, 0, false};
+  run_sph_to(s, 10 * crossing);
+  run_sph_to(s, 20 * crossing, [&] {
+    r.max_speed = std::max(r.max_speed, test::sph_diagnostic(s, "max_speed"));
+    for (std::size_t i = 0; i < s.fluid().size(); ++i) {
+      const double x = s.fluid().x[i], z = s.fluid().z[i];
+      if (x <= 0 || x >= length || z <= 0) r.penetrated = true;
+    }
+  });
+  const auto p =
+      layer_means(s.fluid(), dx, layers, [&](std::size_t i) { return s.fluid().pressure[i]; });
+  const double rho_g_h = c.fluid.reference_density * kG * depth;
+  for (int k = 0; k < layers; ++k) {
+    const double z = (k + 0.5) * dx;
+    if (z > depth - 2 * s.smoothing_length()) break;
+    r.worst_layer_error =
+        std::max(r.worst_layer_error,
+                 std::abs(p[k] - c.fluid.reference_density * kG * (depth - z)) / rho_g_h);
+  }
+  r.max_speed /= std::sqrt(kG * depth);
+  r.surface_drift = std::abs(layer_means(s.fluid(), dx, layers, z_of)[layers - 1] - top0) / dx;
+  EXPECT_EQ(s.removed_count(), 0);
+  EXPECT_TRUE(s.state_is_finite());
+  return r;
+}
+
+// The tolerances of section 12.1, for the Fourtakas et al. (2019) diffusion: the layer-averaged
+// pressure within 1% of rho_0 g H more than 2h below the surface, max |v| <= 0.01 sqrt(g H) after
+// the first crossings, surface drift < dx/2. Molteni's diffusion lacks the hydrostatic
+// correction and drifts: reported, and Fourtakas must do at least as well (section 12.1).
+// At h/dx = 1.5: at the default 1.3 the Wendland gradient of a cubic lattice is 2.1% short
+// (sum_j V_j z_ij^2 F_ij = -0.979), which steepens the settled profile (measured 3.9%).
+TEST(SphHydrostaticTank, FourtakasHoldsTheProfileAndMolteniDoesNoBetter) {
+  const TankResult f = hydrostatic_tank(DensityDiffusion::fourtakas, 1.5);
+  const TankResult m = hydrostatic_tank(DensityDiffusion::molteni, 1.5);
+  for (const auto& [name, r] : {std::pair{"Fourtakas", f}, std::pair{"Molteni", m}}) {
+    std::printf(
+        "hydrostatic tank, %s: layer error %.4f of rho g H, max |v| %.4f sqrt(gH), "
+        "surface drift %.3f dx\n",
+        name, r.worst_layer_error, r.max_speed, r.surface_drift);
+    EXPECT_FALSE(r.penetrated) << name;
+  }
+  EXPECT_LT(f.worst_layer_error, 0.01);
+  EXPECT_LT(f.max_speed, 0.01);
+  EXPECT_LT(f.surface_drift, 0.5);
+  EXPECT_LE(f.worst_layer_error, m.worst_layer_error);
+}
+
+// ---- 12.2 Plane Poiseuille flow -----------------------------------------------------------
+
+// v_x(y, t) = F/(2 nu) y (L - y) - sum_n 4 F L^2/(nu pi^3 (2n+1)^3) sin((2n+1) pi y/L)
+//             exp(-(2n+1)^2 pi^2 nu t / L^2)   (Morris et al. 1997; section 12.2).
+double poiseuille(double y, double t, double force, double nu, double gap) {
+  double v = force / (2 * nu) * y * (gap - y);
+  for (int n = 0; n < 200; ++n) {
+    const double k = 2 * n + 1;
+    v -= 4 * force * gap * gap / (nu * std::pow(std::numbers::pi, 3) * k * k * k) *
+         std::sin(k * std::numbers::pi * y / gap) *
+         std::exp(-k * k * std::numbers::pi * std::numbers::pi * nu * t / (gap * gap));
+  }
+  return v;
+}
+
+// Morris 1997 parameters: L = 1 mm, nu = 1e-6 m^2/s, F = 2e-4 m/s^2 (v_0 = 2.5e-5 m/s), L/dx = 20,
+// alpha = 0, Adami no-slip plates at y = 0 and L, periodic in x and z (10 dx each).
+TEST(SphPoiseuille, VelocityProfileMatchesTheSeriesSolution) {
+  const double gap = 1e-3, nu = 1e-6, force = 2e-4, dx = gap / 20, width = 10 * dx;
+  Config c;
+  c.spacing = dx;
+  c.fluid.viscosity = nu * c.fluid.reference_density;
+  // c_0^2 >= F L / 0.01 (section 4.2): c_0 = 0.01 m/s gives 5 F L / 0.01.
+  c.fluid.sound_speed = 0.01;
+  c.numerics.alpha = 0;
+  // h/dx = 1.5: at the default 1.3 the Morris Laplacian of a cubic lattice is a few percent short
+  // and the steady profile overshoots (measured L2 error 3.6% at steady state).
+  c.numerics.h_over_dx = 1.5;
+  c.gravity = {force, 0, 0};
+  c.domain = {{0, 0, 0}, {width, gap, width}};
+  c.periodic = {true, false, true};
+  const TaitEquation eos(c.fluid.reference_density, c.fluid.sound_speed);
+  ParticleSet fluid;
+  MarkerSet markers;
+  std::uint32_t id = 0;
+  fill_block(fluid, c.domain, dx, eos, 0, false, 0, id);
+  add_box_walls(markers, c.domain, {false, false, true, true, false, false}, dx, 3);
+  ParticleSolver s(c, std::move(fluid), std::move(markers));
+  const double diffusion_time = gap * gap / nu;
+  for (double t : {0.05, 0.1, 0.2, 1.0}) {
+    run_sph_to(s, t * diffusion_time);
+    double num = 0, den = 0;
+    for (std::size_t i = 0; i < s.fluid().size(); ++i) {
+      const double exact = poiseuille(s.fluid().y[i], s.time(), force, nu, gap);
+      num += std::pow(s.fluid().vx[i] - exact, 2);
+      den += exact * exact;
+    }
+    const double l2 = std::sqrt(num / den);
+    std::printf("Poiseuille t = %.2f L^2/nu: relative L2 error of v_x %.4f (steps %ld)\n", t, l2,
+                s.step_count());
+    // Section 12.2: <= 5% in the transient, the 2% at steady state.
+    EXPECT_LT(l2, t < 1.0 ? 0.05 : 0.02) << "t = " << t;
+  }
+  EXPECT_EQ(s.removed_count(), 0);
+}
+
+// ---- Conservation, energy and threads in a closed sloshing tank ---------------------------
+
+struct SloshResult {
+  std::vector<double> x, vx, density;
+  double mass0, mass, energy0, max_energy_rise, head_energy;
+  long removed;
+};
+
+// A 0.1 m water column collapsing in a closed 0.2 x 0.2 m box (lid included), dx = 0.01 m,
+// run through the impact on the far wall and the run-up (0.4 s).
+SloshResult slosh(int threads) {
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  const double dx = 0.01, side = 0.2, slab = 9 * dx;
+  Config c;
+  c.spacing = dx;
+  c.fluid.sound_speed = 20 * std::sqrt(kG * 0.1);
+  c.fluid.viscosity = 1e-3;
+  c.numerics.alpha = 0.05;
+  c.domain = {{0, 0, 0}, {side, slab, side}};
+  c.periodic = {false, true, false};
+  const TaitEquation eos(c.fluid.reference_density, c.fluid.sound_speed);
+  ParticleSet fluid;
+  MarkerSet markers;
+  std::uint32_t id = 0;
+  fill_block(fluid, {{0, 0, 0}, {0.1, slab, 0.1}}, dx, eos, -kG, true, 0, id);
+  add_box_walls(markers, c.domain, {true, true, false, false, true, true}, dx, 3);
+  ParticleSolver s(c, std::move(fluid), std::move(markers));
+  const auto energy = [&] {
+    return test::sph_diagnostic(s, "kinetic_energy") + test::sph_diagnostic(s, "potential_energy");
+  };
+  SloshResult r;
+  r.mass0 = test::total_mass(s.fluid());
+  r.energy0 = energy();
+  r.max_energy_rise = 0;
+  r.head_energy = r.mass0 * kG * 0.1;  // m g H: the scale of the energy that sloshes
+  run_sph_to(s, 0.4,
+             [&] { r.max_energy_rise = std::max(r.max_energy_rise, energy() - r.energy0); });
+  r.mass = test::total_mass(s.fluid());
+  r.removed = s.removed_count();
+  // Compare by particle id (the order is the cell order).
+  const ParticleSet& f = s.fluid();
+  r.x.assign(f.size(), 0);
+  r.vx.assign(f.size(), 0);
+  r.density.assign(f.size(), 0);
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    r.x[f.id[i]] = f.x[i];
+    r.vx[f.id[i]] = f.vx[i];
+    r.density[f.id[i]] = f.density[i];
+  }
+  EXPECT_TRUE(s.state_is_finite());
+  EXPECT_GT(test::sph_diagnostic(s, "min_density_ratio"), 0.9);
+  omp_set_num_threads(saved);
+  return r;
+}
+
+TEST(SphConservation, ClosedTankKeepsMassBoundsEnergyAndIgnoresThreads) {
+  const SloshResult one = slosh(1), two = slosh(2);
+  std::printf("sloshing tank: mass %.17g -> %.17g, largest energy rise %.3e of m g H\n", one.mass0,
+              one.mass, one.max_energy_rise / one.head_energy);
+  EXPECT_EQ(one.removed, 0);
+  EXPECT_EQ(one.mass, one.mass0);  // exactly: particles carry fixed masses and none leaves
+  // Energy may not grow: kinetic + potential may exceed its start only by the elastic energy
+  // of the weak compressibility, (c_0 >= 20 sqrt(g H): of order 1e-3 m g H).
+  EXPECT_LT(one.max_energy_rise, 1e-2 * one.head_energy);
+  // 1 and 2 threads: each particle's sums run in the same order, so the results agree to the
+  // last bit.
+  ASSERT_EQ(one.x.size(), two.x.size());
+  for (std::size_t i = 0; i < one.x.size(); ++i) {
+    ASSERT_EQ(one.x[i], two.x[i]) << "particle " << i;
+    ASSERT_EQ(one.vx[i], two.vx[i]) << "particle " << i;
+    ASSERT_EQ(one.density[i], two.density[i]) << "particle " << i;
+  }
+}
+
+}  // namespace
