@@ -172,14 +172,7 @@ int run_local(const std::string& file, const std::string& out_dir, const Options
 
 int validate_local(const std::string& file, const Options& o) {
   const auto scenario = scenario::load_scenario_file(file);
-  auto errors = scenario::validate_scenario(scenario);
-  if (errors.empty()) {
-    try {
-      (void)scenario::shallow_config(scenario.shallow());
-    } catch (const ScenarioError& e) {
-      errors = e.errors();
-    }
-  }
+  auto errors = scenario::check_scenario(scenario);
   if (o.json) {
     v1::ValidateScenarioResponse response;
     response.set_valid(errors.empty());

@@ -23,14 +23,7 @@ constexpr size_t file_chunk_bytes = 1 << 20;
 
 // Every problem with the scenario, from validation and from building its initial state.
 std::vector<FieldError> scenario_errors(const v1::Scenario& scenario) {
-  auto errors = scenario::validate_scenario(scenario);
-  if (!errors.empty()) return errors;
-  try {
-    (void)scenario::shallow_config(scenario.shallow());
-  } catch (const ScenarioError& e) {
-    return e.errors();
-  }
-  return {};
+  return scenario::check_scenario(scenario);
 }
 
 // Runs every RPC body with the same translation of exceptions into status codes.

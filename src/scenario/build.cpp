@@ -4,11 +4,14 @@
 #include <cmath>
 #include <functional>
 #include <numbers>
+#include <sstream>
 
 #include "debris/core/error.hpp"
 #include "debris/scenario/validate.hpp"
 #include "debris/shallow/fv/solver.hpp"
 #include "debris/shallow/smpm/solver.hpp"
+#include "debris/sph/geometry.hpp"
+#include "debris/sph/solver.hpp"
 
 namespace debris::scenario {
 
@@ -114,9 +117,106 @@ bool is_smpm(const v1::ShallowModel& model) {
   return model.numerics().solver() == v1::ShallowNumerics::SMPM;
 }
 
+// --- the particle model ----------------------------------------------------------------------
+
+std::array<double, 3> vec3(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+sph::Box box_of(const v1::Box& b) { return {vec3(b.lower()), vec3(b.upper())}; }
+
+// Lattice points at (i + 1/2) dx along a length (as sph::fill_block counts them).
+long lattice_points(double length, double dx) {
+  return std::max(0L, static_cast<long>(std::floor(length / dx + 1e-9)));
+}
+
+// Fluid particles of the blocks, without building them.
+double fluid_particle_count(const v1::ParticlesModel& m) {
+  double n = 0;
+  for (const auto& block : m.fluid_blocks()) {
+    const auto lo = vec3(block.box().lower()), hi = vec3(block.box().upper());
+    double k = 1;
+    for (int a = 0; a < 3; ++a)
+      k *= static_cast<double>(lattice_points(hi[a] - lo[a], m.spacing()));
+    n += k;
+  }
+  return n;
+}
+
+std::unique_ptr<runtime::Simulation> build_particles(const v1::ParticlesModel& m) {
+  const sph::Config config = particles_config(m);
+  const double dx = config.spacing;
+  const sph::TaitEquation eos(config.fluid.reference_density, config.fluid.sound_speed,
+                              config.fluid.gamma, config.fluid.background_pressure);
+  sph::ParticleSet fluid;
+  std::uint32_t next_id = 0;
+  for (const auto& block : m.fluid_blocks()) {
+    const std::size_t first = fluid.size();
+    sph::fill_block(fluid, box_of(block.box()), dx, eos, config.gravity[2], block.hydrostatic(), 0,
+                    next_id);
+    const auto v = vec3(block.velocity());
+    for (std::size_t k = first; k < fluid.size(); ++k) {
+      fluid.vx[k] = v[0];
+      fluid.vy[k] = v[1];
+      fluid.vz[k] = v[2];
+    }
+  }
+
+  const int layers = particles_marker_layers(m);
+  // The domain grown by the marker layers, along closed axes only: what a plane wall covers.
+  sph::Box clip = config.domain;
+  for (int a = 0; a < 3; ++a) {
+    if (config.periodic[a]) continue;
+    clip.lower[a] -= layers * dx;
+    clip.upper[a] += layers * dx;
+  }
+  sph::MarkerSet markers;
+  for (int w = 0; w < m.walls_size(); ++w) {
+    const auto& wall = m.walls(w);
+    switch (wall.shape_case()) {
+      case v1::Wall::kBox: {
+        sph::BoxFaces faces;
+        faces.fill(true);
+        for (int f : wall.box().open_faces())
+          if (f >= v1::BoxWall::FACE_X_MIN && f <= v1::BoxWall::FACE_Z_MAX)
+            faces[f - v1::BoxWall::FACE_X_MIN] = false;
+        for (int a = 0; a < 3; ++a)
+          if (config.periodic[a]) faces[2 * a] = faces[2 * a + 1] = false;
+        sph::add_box_walls(markers, box_of(wall.box().box()), faces, dx, layers);
+        break;
+      }
+      case v1::Wall::kPlane:
+        sph::add_plane_wall(markers, vec3(wall.plane().point()), vec3(wall.plane().normal()), clip,
+                            dx, layers);
+        break;
+      case v1::Wall::kTerrain: {
+        const auto& t = wall.terrain();
+        const auto surface = build_surface(
+            t.terrain(), "particles.walls[" + std::to_string(w) + "].terrain.terrain");
+        // Markers outside the domain along a periodic axis would meet the wrong images.
+        sph::MarkerSet bed;
+        sph::add_terrain_wall(bed, *surface, t.x_min(), t.x_max(), t.y_min(), t.y_max(), dx,
+                              layers);
+        for (std::size_t k = 0; k < bed.size(); ++k) {
+          const double p[3] = {bed.x[k], bed.y[k], bed.z[k]};
+          bool keep = true;
+          for (int a = 0; a < 3; ++a)
+            if (config.periodic[a] &&
+                !(p[a] >= config.domain.lower[a] && p[a] < config.domain.upper[a]))
+              keep = false;
+          if (keep) markers.add(p[0], p[1], p[2], bed.volume[k]);
+        }
+        break;
+      }
+      case v1::Wall::SHAPE_NOT_SET:
+        break;
+    }
+  }
+  return std::make_unique<sph::ParticleSolver>(config, std::move(fluid), std::move(markers));
+}
+
 }  // namespace
 
-std::shared_ptr<const terrain::Surface> build_surface(const v1::Terrain& terrain) {
+std::shared_ptr<const terrain::Surface> build_surface(const v1::Terrain& terrain,
+                                                      const std::string& field) {
   switch (terrain.surface_case()) {
     case v1::Terrain::kPlane:
       return terrain::inclined_plane(terrain.plane().slope_deg() * degree);
@@ -125,11 +225,11 @@ std::shared_ptr<const terrain::Surface> build_surface(const v1::Terrain& terrain
                                    terrain.flume().chute_length(),
                                    terrain.flume().transition_length());
     case v1::Terrain::kRaster:
-      return terrain::raster_surface(parse_grid(terrain.raster(), "shallow.terrain.raster"));
+      return terrain::raster_surface(parse_grid(terrain.raster(), field + ".raster"));
     case v1::Terrain::SURFACE_NOT_SET:
       break;
   }
-  throw ScenarioError("shallow.terrain", "one of plane, flume or raster is required");
+  throw ScenarioError(field, "one of plane, flume or raster is required");
 }
 
 shallow::Config shallow_config(const v1::ShallowModel& model) {
@@ -192,8 +292,92 @@ shallow::Config shallow_config(const v1::ShallowModel& model) {
   return c;
 }
 
+double particles_reference_speed(const v1::ParticlesModel& m) {
+  if (m.fluid().has_reference_speed()) return m.fluid().reference_speed();
+  double height = 0;
+  for (const auto& block : m.fluid_blocks())
+    height = std::max(height, block.box().upper().z() - block.box().lower().z());
+  const auto g = m.has_gravity() ? vec3(m.gravity()) : std::array<double, 3>{0.0, 0.0, -9.81};
+  const double g_norm = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+  return 2.0 * std::sqrt(g_norm * height);  // the ideal dam-break front speed (section 4.2)
+}
+
+int particles_marker_layers(const v1::ParticlesModel& m) {
+  const double h_over_dx = m.numerics().has_h_over_dx() ? m.numerics().h_over_dx() : 1.3;
+  return std::max(1, static_cast<int>(std::ceil(2.0 * h_over_dx - 1e-9)));
+}
+
+sph::Config particles_config(const v1::ParticlesModel& m) {
+  sph::Config c;
+  c.spacing = m.spacing();
+  if (m.has_gravity()) c.gravity = vec3(m.gravity());
+  c.domain = box_of(m.domain());
+  c.periodic = {m.periodic_x(), m.periodic_y(), m.periodic_z()};
+
+  const auto& f = m.fluid();
+  c.fluid.reference_density = f.has_density() ? f.density() : 1000.0;
+  c.fluid.viscosity = f.has_viscosity() ? f.viscosity() : 1e-3;
+  c.fluid.gamma = f.has_gamma() ? f.gamma() : 7.0;
+  c.fluid.background_pressure = f.has_background_pressure() ? f.background_pressure() : 0.0;
+  const double u_ref = particles_reference_speed(m);
+  switch (f.sound_case()) {
+    case v1::Fluid::kSoundSpeed:
+      c.fluid.sound_speed = f.sound_speed();
+      break;
+    case v1::Fluid::kMachNumber:
+      c.fluid.sound_speed = u_ref / f.mach_number();
+      break;
+    case v1::Fluid::SOUND_NOT_SET:
+      c.fluid.sound_speed = 10.0 * u_ref;  // c_0 >= 10 U_ref (section 4.2)
+      break;
+  }
+
+  const auto& n = m.numerics();
+  sph::Numerics& s = c.numerics;
+  s.kernel = n.kernel() == v1::SphNumerics::KERNEL_CUBIC_SPLINE ? sph::KernelType::cubic_spline
+                                                                : sph::KernelType::wendland_c2;
+  s.h_over_dx = n.has_h_over_dx() ? n.h_over_dx() : 1.3;
+  switch (n.density_diffusion()) {
+    case v1::SphNumerics::DENSITY_DIFFUSION_NONE:
+      s.density_diffusion = sph::DensityDiffusion::none;
+      break;
+    case v1::SphNumerics::DENSITY_DIFFUSION_FOURTAKAS:
+      s.density_diffusion = sph::DensityDiffusion::fourtakas;
+      break;
+    default:
+      s.density_diffusion = sph::DensityDiffusion::molteni;
+  }
+  s.delta = n.has_delta() ? n.delta() : 0.1;
+  s.alpha = n.has_alpha() ? n.alpha() : 0.01;
+  s.beta = n.has_beta() ? n.beta() : 0.0;
+  s.laminar = n.laminar_viscosity() == v1::SphNumerics::LAMINAR_VISCOSITY_NONE
+                  ? sph::LaminarViscosity::none
+                  : sph::LaminarViscosity::morris;
+  s.no_slip_walls = n.wall_slip() != v1::SphNumerics::WALL_SLIP_FREE_SLIP;
+  s.cfl = n.has_cfl() ? n.cfl() : 0.25;
+  return c;
+}
+
+std::vector<FieldError> check_scenario(const v1::Scenario& scenario) {
+  auto errors = validate_scenario(scenario);
+  if (!errors.empty() || !scenario.has_shallow()) return errors;
+  try {
+    (void)shallow_config(scenario.shallow());
+  } catch (const ScenarioError& e) {
+    return e.errors();
+  }
+  return {};
+}
+
 std::unique_ptr<runtime::Simulation> build_simulation(const v1::Scenario& scenario) {
   require_valid(scenario);
+  if (scenario.has_particles()) {
+    try {
+      return build_particles(scenario.particles());
+    } catch (const std::invalid_argument& e) {
+      throw ScenarioError("particles", e.what());
+    }
+  }
   try {
     const auto config = shallow_config(scenario.shallow());
     if (is_smpm(scenario.shallow())) return std::make_unique<shallow::smpm::SpectralSolver>(config);
@@ -204,8 +388,15 @@ std::unique_ptr<runtime::Simulation> build_simulation(const v1::Scenario& scenar
 }
 
 std::string describe_scenario(const v1::Scenario& scenario) {
-  const auto& m = scenario.shallow();
   const std::string to = ", to t = " + std::to_string(scenario.end_time()) + " s";
+  if (scenario.has_particles()) {
+    const auto& p = scenario.particles();
+    std::ostringstream s;
+    s << "particles/sph ~" << static_cast<long long>(fluid_particle_count(p))
+      << " fluid particles, dx = " << p.spacing() << " m" << to;
+    return s.str();
+  }
+  const auto& m = scenario.shallow();
   if (is_smpm(m)) {
     const auto c = smpm_config(m.numerics().smpm());
     return "shallow/smpm N = " + std::to_string(c.order) + ", " + std::to_string(c.subdomains_x) +

@@ -75,6 +75,16 @@ v1::Scenario load_scenario_file(const std::filesystem::path& path) {
 }
 
 void inline_files(v1::Scenario& scenario, const std::filesystem::path& base_dir) {
+  if (scenario.has_particles()) {
+    auto& model = *scenario.mutable_particles();
+    for (int i = 0; i < model.walls_size(); ++i) {
+      auto& wall = *model.mutable_walls(i);
+      if (wall.has_terrain() && wall.terrain().terrain().has_raster())
+        inline_grid(*wall.mutable_terrain()->mutable_terrain()->mutable_raster(), base_dir,
+                    "particles.walls[" + std::to_string(i) + "].terrain.terrain.raster");
+    }
+    return;
+  }
   if (!scenario.has_shallow()) return;
   auto& model = *scenario.mutable_shallow();
   if (model.terrain().has_raster())

@@ -1,8 +1,13 @@
 #include "debris/scenario/validate.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
+#include "debris/scenario/build.hpp"
+#include "debris/sph/solver.hpp"
 #include "debris/terrain/surface.hpp"
 
 namespace debris::scenario {
@@ -12,6 +17,8 @@ namespace {
 // Limits that keep a scenario within what one machine can run.
 constexpr double max_cells = 5.0e7;
 constexpr double max_snapshots = 1.0e5;
+// Particles and wall markers of the particle model.
+constexpr double max_particles = 5.0e7;
 
 std::string number(double v) {
   std::ostringstream s;
@@ -34,6 +41,10 @@ class Checker {
   }
   void positive(const std::string& field, double v) {
     if (!(std::isfinite(v) && v > 0)) fail(field, "must be a positive number, got " + number(v));
+  }
+  void non_negative(const std::string& field, double v) {
+    if (!(std::isfinite(v) && v >= 0))
+      fail(field, "must be a non-negative number, got " + number(v));
   }
   void ordered(const std::string& lo_field, double lo, const std::string& hi_field, double hi) {
     if (!(std::isfinite(lo) && std::isfinite(hi) && hi > lo))
@@ -59,9 +70,8 @@ void check_raster(Checker& c, const v1::AsciiGrid& grid, const std::string& fiel
   }
 }
 
-void check_terrain(Checker& c, const v1::ShallowModel& m, terrain::AsciiGrid* raster) {
-  const auto& t = m.terrain();
-  const std::string f = "shallow.terrain";
+void check_terrain(Checker& c, const v1::Terrain& t, const std::string& f,
+                   terrain::AsciiGrid* raster) {
   switch (t.surface_case()) {
     case v1::Terrain::kPlane:
       c.range(f + ".plane.slope_deg", t.plane().slope_deg(), 0, 90, false, true);
@@ -186,6 +196,289 @@ void check_numerics(Checker& c, const v1::ShallowModel& m) {
     c.positive("shallow.earth_pressure.divergence_scale", k.divergence_scale());
 }
 
+// --- the particle model (physics/sph-dem.md sections 3-5, 8) --------------------------------
+
+const char* const axis_name[3] = {"x", "y", "z"};
+
+std::array<double, 3> vec3(const v1::Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+bool finite3(const v1::Vec3& v) {
+  return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
+}
+
+void finite_vector(Checker& c, const std::string& field, const v1::Vec3& v) {
+  if (!finite3(v)) c.fail(field, "must have finite components");
+}
+
+// A box with upper > lower along every axis; false when it is not one.
+bool check_box(Checker& c, const std::string& f, const v1::Box& b, bool present) {
+  if (!present) {
+    c.fail(f, "is required (lower and upper corners)");
+    return false;
+  }
+  const auto lo = vec3(b.lower()), hi = vec3(b.upper());
+  bool ok = true;
+  for (int a = 0; a < 3; ++a) {
+    const std::string axis = axis_name[a];
+    if (!(std::isfinite(lo[a]) && std::isfinite(hi[a]) && hi[a] > lo[a])) {
+      c.ordered(f + ".lower." + axis, lo[a], f + ".upper." + axis, hi[a]);
+      ok = false;
+    }
+  }
+  return ok;
+}
+
+double volume(const v1::Box& b) {
+  return (b.upper().x() - b.lower().x()) * (b.upper().y() - b.lower().y()) *
+         (b.upper().z() - b.lower().z());
+}
+
+// Whether a periodic axis of this length passes the solver's neighbour grid.
+bool periodic_length_fits(double length, double support) {
+  sph::Config c;
+  c.spacing = support / (2.0 * c.numerics.h_over_dx);
+  c.domain = {{0, 0, 0}, {length, length, length}};
+  c.periodic = {true, false, false};
+  try {
+    (void)sph::neighbour_grid(c, {});
+    return true;
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
+}
+
+// `scales_ok`: the fluid blocks and gravity that the default U_ref comes from are valid.
+void check_fluid(Checker& c, const v1::ParticlesModel& m, const sph::Config& config,
+                 bool scales_ok) {
+  const auto& f = m.fluid();
+  const std::string p = "particles.fluid";
+  if (f.has_density()) c.positive(p + ".density", f.density());
+  if (f.has_viscosity()) c.non_negative(p + ".viscosity", f.viscosity());
+  if (f.has_gamma()) c.range(p + ".gamma", f.gamma(), 1, 100, false, false);
+  if (f.has_background_pressure())
+    c.non_negative(p + ".background_pressure", f.background_pressure());
+  if (f.has_reference_speed()) c.positive(p + ".reference_speed", f.reference_speed());
+  bool sound_ok = true;
+  if (f.has_sound_speed()) {
+    const auto before = c.errors.size();
+    c.positive(p + ".sound_speed", f.sound_speed());
+    sound_ok = c.errors.size() == before;
+  }
+  if (f.has_mach_number()) {
+    const auto before = c.errors.size();
+    c.range(p + ".mach_number", f.mach_number(), 0, 1, true, false);
+    sound_ok = c.errors.size() == before;
+  }
+  if (!sound_ok || !scales_ok || (f.has_reference_speed() && !(f.reference_speed() > 0))) return;
+  // c_0 >= 10 U_ref keeps |rho/rho_0 - 1| near 1 % (physics/sph-dem.md sections 4.2, 8).
+  const double u_ref = particles_reference_speed(m), c0 = config.fluid.sound_speed;
+  if (!(u_ref > 0) && !f.has_sound_speed()) {
+    c.fail(p + ".reference_speed",
+           "is required when gravity is zero (the default U_ref = 2 sqrt(|g| H0) would be 0)");
+    return;
+  }
+  if (c0 >= 10.0 * u_ref * (1 - 1e-12)) return;
+  const std::string why =
+      " (physics/sph-dem.md section 8: c_0 >= 10 U_ref, U_ref = " + number(u_ref) + " m/s" +
+      (f.has_reference_speed() ? "" : " = 2 sqrt(|g| H0)") + ")";
+  if (f.has_mach_number())
+    c.fail(p + ".mach_number", "must be at most 0.1, so that c_0 = U_ref / M >= 10 U_ref" + why +
+                                   ", got " + number(f.mach_number()));
+  else
+    c.fail(p + ".sound_speed", "must be at least 10 U_ref = " + number(10 * u_ref) + " m/s" + why +
+                                   ", got " + number(c0));
+}
+
+void check_sph_numerics(Checker& c, const v1::SphNumerics& n) {
+  const std::string p = "particles.numerics";
+  if (n.has_h_over_dx()) c.range(p + ".h_over_dx", n.h_over_dx(), 1.1, 1.5, false, false);
+  if (n.has_delta()) c.range(p + ".delta", n.delta(), 0, 1, false, false);
+  if (n.has_alpha()) c.range(p + ".alpha", n.alpha(), 0, 1, false, false);
+  if (n.has_beta()) c.range(p + ".beta", n.beta(), 0, 10, false, false);
+  if (n.has_cfl()) c.range(p + ".cfl", n.cfl(), 0, 1, true, false);
+}
+
+void check_particles(Checker& c, const v1::ParticlesModel& m) {
+  const sph::Config config = particles_config(m);
+  const double dx = m.spacing();
+  const bool dx_ok = std::isfinite(dx) && dx > 0;
+  if (!dx_ok) c.fail("particles.spacing", "is required: a positive number (m), got " + number(dx));
+  const bool domain_ok = check_box(c, "particles.domain", m.domain(), m.has_domain());
+  if (m.has_gravity()) finite_vector(c, "particles.gravity", m.gravity());
+  check_sph_numerics(c, m.numerics());
+  const bool h_ok = !m.numerics().has_h_over_dx() ||
+                    (m.numerics().h_over_dx() >= 1.1 && m.numerics().h_over_dx() <= 1.5);
+  const double support = 2.0 * config.numerics.h_over_dx * dx;
+  const int layers = particles_marker_layers(m);
+
+  // How many particles and markers: a spacing far too fine for the domain is a typo.
+  if (dx_ok && domain_ok) {
+    double estimate = volume(m.domain()) / (dx * dx * dx);
+    for (const auto& w : m.walls()) {
+      if (w.has_box()) {
+        const auto lo = vec3(w.box().box().lower()), hi = vec3(w.box().box().upper());
+        double outer = 1, inner = 1;
+        for (int a = 0; a < 3; ++a) {
+          outer *= hi[a] - lo[a] + 2 * layers * dx;
+          inner *= hi[a] - lo[a];
+        }
+        estimate += std::abs(outer - inner) / (dx * dx * dx);
+      } else if (w.has_terrain()) {
+        const auto& t = w.terrain();
+        estimate +=
+            std::abs((t.x_max() - t.x_min()) * (t.y_max() - t.y_min())) / (dx * dx) * layers;
+      } else if (w.has_plane()) {
+        // At most the domain's (grown) diagonal squared per layer.
+        double d2 = 0;
+        for (int a = 0; a < 3; ++a) {
+          const double l =
+              vec3(m.domain().upper())[a] - vec3(m.domain().lower())[a] + 2 * layers * dx;
+          d2 += l * l;
+        }
+        estimate += d2 / (dx * dx) * layers;
+      }
+    }
+    if (!(estimate <= max_particles))
+      c.fail("particles.spacing", "gives about " + number(estimate) +
+                                      " particles and wall markers, more than " +
+                                      number(max_particles) + ": use a larger spacing");
+  }
+
+  // Periodic axes: a whole number of spacings, and long enough for the neighbour grid.
+  const bool periodic[3] = {m.periodic_x(), m.periodic_y(), m.periodic_z()};
+  if (dx_ok && domain_ok && h_ok) {
+    for (int a = 0; a < 3; ++a) {
+      if (!periodic[a]) continue;
+      const std::string axis = axis_name[a];
+      const double length = vec3(m.domain().upper())[a] - vec3(m.domain().lower())[a];
+      const double cells = length / dx;
+      if (std::abs(cells - std::round(cells)) > 1e-6 * std::max(1.0, cells))
+        c.fail("particles.periodic_" + axis,
+               "the domain length along " + axis + " (" + number(length) +
+                   " m) must be a whole multiple of spacing (" + number(dx) +
+                   " m) so that the lattice continues across the periodic boundary, got " +
+                   number(cells) + " dx");
+      if (!periodic_length_fits(length, support)) {
+        long k = static_cast<long>(std::ceil(length / dx));
+        while (k < 100000 && !periodic_length_fits(k * dx, support)) ++k;
+        c.fail("particles.periodic_" + axis,
+               "the domain length along " + axis + " (" + number(length) +
+                   " m) is too short for the neighbour search across a periodic axis (kernel "
+                   "support 2 h = " +
+                   number(support) + " m): it must be at least " + number(k * dx) + " m (" +
+                   std::to_string(k) + " dx)");
+      }
+    }
+  }
+
+  // Fluid blocks.
+  bool blocks_ok = m.fluid_blocks_size() > 0;
+  if (m.fluid_blocks_size() == 0) c.fail("particles.fluid_blocks", "at least one is required");
+  for (int i = 0; i < m.fluid_blocks_size(); ++i) {
+    const auto& block = m.fluid_blocks(i);
+    const std::string f = "particles.fluid_blocks[" + std::to_string(i) + "]";
+    if (block.has_velocity()) finite_vector(c, f + ".velocity", block.velocity());
+    if (!check_box(c, f + ".box", block.box(), block.has_box())) {
+      blocks_ok = false;
+      continue;
+    }
+    const auto lo = vec3(block.box().lower()), hi = vec3(block.box().upper());
+    for (int a = 0; a < 3; ++a) {
+      const std::string axis = axis_name[a];
+      if (dx_ok && hi[a] - lo[a] < dx * (1 - 1e-9)) {
+        c.fail(f + ".box.upper." + axis, "the block must be at least one spacing (" + number(dx) +
+                                             " m) thick along " + axis + ", got " +
+                                             number(hi[a] - lo[a]) + " m");
+        blocks_ok = false;
+      }
+    }
+    if (domain_ok) {
+      const auto dlo = vec3(m.domain().lower()), dhi = vec3(m.domain().upper());
+      const double tol = dx_ok ? 1e-6 * dx : 0.0;
+      for (int a = 0; a < 3; ++a) {
+        const std::string axis = axis_name[a];
+        if (lo[a] < dlo[a] - tol)
+          c.fail(f + ".box.lower." + axis, "must lie inside the domain (lower." + axis + " = " +
+                                               number(dlo[a]) + "), got " + number(lo[a]));
+        if (hi[a] > dhi[a] + tol)
+          c.fail(f + ".box.upper." + axis, "must lie inside the domain (upper." + axis + " = " +
+                                               number(dhi[a]) + "), got " + number(hi[a]));
+      }
+    }
+    for (int j = 0; j < i; ++j) {
+      if (!m.fluid_blocks(j).has_box()) continue;
+      const auto olo = vec3(m.fluid_blocks(j).box().lower()),
+                 ohi = vec3(m.fluid_blocks(j).box().upper());
+      bool overlap = true;
+      for (int a = 0; a < 3; ++a)
+        overlap = overlap && std::min(hi[a], ohi[a]) > std::max(lo[a], olo[a]);
+      if (overlap)
+        c.fail(f + ".box", "overlaps particles.fluid_blocks[" + std::to_string(j) +
+                               "].box: particles would sit on top of each other");
+    }
+  }
+
+  check_fluid(c, m, config, blocks_ok && (!m.has_gravity() || finite3(m.gravity())));
+
+  // Walls.
+  for (int i = 0; i < m.walls_size(); ++i) {
+    const auto& wall = m.walls(i);
+    const std::string f = "particles.walls[" + std::to_string(i) + "]";
+    switch (wall.shape_case()) {
+      case v1::Wall::kBox: {
+        const auto& b = wall.box();
+        const bool ok = check_box(c, f + ".box.box", b.box(), b.has_box());
+        for (int k = 0; k < b.open_faces_size(); ++k)
+          if (b.open_faces(k) < v1::BoxWall::FACE_X_MIN ||
+              b.open_faces(k) > v1::BoxWall::FACE_Z_MAX)
+            c.fail(f + ".box.open_faces[" + std::to_string(k) + "]",
+                   "must be one of FACE_X_MIN, FACE_X_MAX, FACE_Y_MIN, FACE_Y_MAX, FACE_Z_MIN, "
+                   "FACE_Z_MAX, got " +
+                       number(b.open_faces(k)));
+        if (ok && domain_ok) {
+          const auto lo = vec3(b.box().lower()), hi = vec3(b.box().upper());
+          const auto dlo = vec3(m.domain().lower()), dhi = vec3(m.domain().upper());
+          const double tol = dx_ok ? 1e-6 * dx : 0.0;
+          for (int a = 0; a < 3; ++a)
+            if (periodic[a] && (lo[a] < dlo[a] - tol || hi[a] > dhi[a] + tol))
+              c.fail(f + ".box.box", std::string("must lie inside the domain along the periodic "
+                                                 "axis ") +
+                                         axis_name[a] + " ([" + number(dlo[a]) + ", " +
+                                         number(dhi[a]) + "])");
+        }
+        break;
+      }
+      case v1::Wall::kPlane: {
+        const auto& pl = wall.plane();
+        if (pl.has_point()) finite_vector(c, f + ".plane.point", pl.point());
+        const auto n = vec3(pl.normal());
+        if (!pl.has_normal() || !finite3(pl.normal()) ||
+            !(n[0] * n[0] + n[1] * n[1] + n[2] * n[2] > 0))
+          c.fail(f + ".plane.normal",
+                 "is required: a finite, non-zero vector pointing into the fluid");
+        break;
+      }
+      case v1::Wall::kTerrain: {
+        const auto& t = wall.terrain();
+        terrain::AsciiGrid raster;
+        check_terrain(c, t.terrain(), f + ".terrain.terrain", &raster);
+        c.ordered(f + ".terrain.x_min", t.x_min(), f + ".terrain.x_max", t.x_max());
+        c.ordered(f + ".terrain.y_min", t.y_min(), f + ".terrain.y_max", t.y_max());
+        if (raster.ncols > 0 && (t.x_min() < raster.xllcorner || t.x_max() > raster.x_max() ||
+                                 t.y_min() < raster.yllcorner || t.y_max() > raster.y_max()))
+          c.fail(f + ".terrain", "must lie inside the terrain raster [" + number(raster.xllcorner) +
+                                     ", " + number(raster.x_max()) + "] x [" +
+                                     number(raster.yllcorner) + ", " + number(raster.y_max()) +
+                                     "]");
+        break;
+      }
+      case v1::Wall::SHAPE_NOT_SET:
+        c.fail(f, "one of box, plane or terrain is required");
+        break;
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<FieldError> validate_scenario(const v1::Scenario& s) {
@@ -201,13 +494,17 @@ std::vector<FieldError> validate_scenario(const v1::Scenario& s) {
   for (int i = 0; i < s.output_times_size(); ++i)
     c.range("output_times[" + std::to_string(i) + "]", s.output_times(i), 0, s.end_time(), true,
             false);
+  if (s.has_particles()) {
+    check_particles(c, s.particles());
+    return c.errors;
+  }
   if (!s.has_shallow()) {
-    c.fail("model", "a model is required: shallow (depth-integrated)");
+    c.fail("model", "a model is required: shallow (depth-integrated) or particles (SPH)");
     return c.errors;
   }
   const auto& m = s.shallow();
   terrain::AsciiGrid raster;
-  check_terrain(c, m, &raster);
+  check_terrain(c, m.terrain(), "shallow.terrain", &raster);
   check_grid(c, m, raster);
   check_material(c, m.material());
   check_masses(c, m);

@@ -61,6 +61,28 @@ TEST(Cli, ValidateAndLocalRun) {
   std::filesystem::remove_all(dir);
 }
 
+// The particle example validates and runs locally (its first millisecond).
+TEST(Cli, ParticlesExampleLocalRun) {
+  const auto dir = test_support::fresh_dir("cli_particles");
+  auto s = scenario::load_scenario_file(std::filesystem::path(DEBRIS_SOURCE_DIR) /
+                                        "examples/dam_break_sph.json");
+  s.set_end_time(0.001);
+  s.set_output_interval(0.001);
+  const auto path = dir / "sph.json";
+  std::ofstream(path) << scenario::to_json(s);
+  const auto valid = cli("validate " + path.string(), dir);
+  EXPECT_EQ(valid.code, 0) << valid.out;
+  EXPECT_NE(valid.out.find("particles/sph ~6400 fluid particles"), std::string::npos) << valid.out;
+  const auto run = cli("run " + path.string() + " -o " + (dir / "out").string(), dir);
+  EXPECT_EQ(run.code, 0) << run.out;
+  const auto snapshots = io::list_snapshots(dir / "out/result.h5");
+  ASSERT_EQ(snapshots.size(), 2u);
+  std::vector<long> shape;
+  (void)io::read_field(dir / "out/result.h5", 1, "velocity", shape);
+  EXPECT_EQ(shape, (std::vector<long>{6400, 3}));
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Cli, ExitCodesAgainstADaemon) {
   const auto dir = test_support::fresh_dir("cli_remote");
   EXPECT_EQ(cli("--server 127.0.0.1:1 list", dir).code, 5) << "cannot connect";

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <atomic>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -315,5 +316,43 @@ TEST(Service, SpectralRunThroughTheDaemon) {
   text << xdmf.rdbuf();
   EXPECT_NE(text.str().find("Center=\"Node\""), std::string::npos);
   EXPECT_NE(text.str().find("NumberOfElements=\"5184\""), std::string::npos);  // 81 x 8 x 8
+  std::filesystem::remove_all(dir);
+}
+
+// The particle model through the same daemon path: a small tank, particle fields {n} and
+// {n, 3}, and the positions of each snapshot.
+TEST(Service, ParticlesRunThroughTheDaemon) {
+  const auto dir = test_support::fresh_dir("service_particles");
+  test_support::DaemonProcess daemon(dir / "data");
+  client::Client c(daemon.address());
+  // 10 x 4 x 10 dx of water in a 20 x 4 x 20 dx tank open at the top.
+  const auto s = scenario::parse_scenario(R"({
+    "name": "tank", "end_time": 0.01, "output_interval": 0.005,
+    "particles": {
+      "spacing": 0.01,
+      "domain": { "lower": { "x": 0, "y": 0, "z": 0 }, "upper": { "x": 0.2, "y": 0.04, "z": 0.2 } },
+      "fluid_blocks": [ { "box": { "lower": { "x": 0, "y": 0, "z": 0 },
+                                   "upper": { "x": 0.1, "y": 0.04, "z": 0.1 } },
+                          "hydrostatic": true } ],
+      "walls": [ { "box": { "box": { "lower": { "x": 0, "y": 0, "z": 0 },
+                                     "upper": { "x": 0.2, "y": 0.04, "z": 0.2 } },
+                            "open_faces": ["FACE_Z_MAX"] } } ] } })");
+  EXPECT_NE(c.validate(s).summary().find("particles/sph ~400 fluid particles"), std::string::npos)
+      << c.validate(s).summary();
+  const auto run = c.submit(s);
+  const auto final = wait_final(c, run.id());
+  ASSERT_EQ(final.state(), v1::SUCCEEDED) << final.message();
+  const auto snapshot = c.read_snapshot(run.id(), -1, {"velocity", "density"});
+  ASSERT_EQ(snapshot.fields.size(), 2u);
+  ASSERT_EQ(snapshot.shapes.size(), 2u);
+  EXPECT_EQ(snapshot.shapes[0], (std::vector<long>{400, 3}));
+  EXPECT_EQ(snapshot.shapes[1], (std::vector<long>{400}));
+  const auto file = std::filesystem::path(final.result_dir()) / "result.h5";
+  const auto snapshots = io::list_snapshots(file);
+  ASSERT_EQ(snapshots.size(), 3u);
+  std::vector<long> shape;
+  const auto points = io::read_field(file, snapshots.back().index, "points", shape);
+  EXPECT_EQ(shape, (std::vector<long>{400, 3}));
+  for (double v : points.values) EXPECT_TRUE(std::isfinite(v));
   std::filesystem::remove_all(dir);
 }

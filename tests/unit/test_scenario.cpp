@@ -33,7 +33,7 @@ TEST(Scenario, EveryExampleIsValid) {
     SCOPED_TRACE(entry.path().string());
     const auto s = scenario::load_scenario_file(entry.path());
     EXPECT_EQ(first_error(s), "");
-    EXPECT_NO_THROW((void)scenario::shallow_config(s.shallow()));
+    EXPECT_EQ(describe(scenario::check_scenario(s)), "");
   }
 }
 

@@ -47,12 +47,33 @@ void run_example(const std::string& name, double end_time = 0) {
   EXPECT_DOUBLE_EQ(recorder.last_time, scenario.end_time());
   EXPECT_FALSE(recorder.went_backwards);
   // Volume is conserved by the flux form to round-off; what leaves is counted (1e-12 relative).
+  // Particles carry fixed masses: the fluid's mass changes only by the particles that leave
+  // (removed_mass), up to the round-off of summing in another order.
+  const bool particles = scenario.has_particles();
+  const char* const outflow = particles ? "removed_mass" : "outflow";
   const double v0 = recorder.first.at("mass");
-  const double v1 = recorder.last.at("mass") + recorder.last.at("outflow");
+  const double v1 = recorder.last.at("mass") + recorder.last.at(outflow);
   EXPECT_LE(std::abs(v1 - v0), 1e-12 * v0) << name << ": volume " << v0 << " -> " << v1;
   const auto expected = 1 + runtime::output_schedule(runtime::loop_options(scenario)).size();
-  EXPECT_EQ(io::list_snapshots(dir / "result.h5").size(), expected);
+  const auto snapshots = io::list_snapshots(dir / "result.h5");
+  EXPECT_EQ(snapshots.size(), expected);
   EXPECT_TRUE(std::filesystem::exists(dir / "result.xdmf"));
+  if (particles) {
+    // A closed tank keeps every particle; the last snapshot has a position and a velocity
+    // per particle.
+    EXPECT_EQ(recorder.last.at("removed_particles"), 0) << name;
+    const double n = recorder.first.at("fluid_particles");
+    EXPECT_EQ(recorder.last.at("fluid_particles"), n) << name;
+    ASSERT_FALSE(snapshots.empty());
+    std::vector<long> shape;
+    const auto points = io::read_field(dir / "result.h5", snapshots.back().index, "points", shape);
+    EXPECT_EQ(shape, (std::vector<long>{static_cast<long>(n), 3}));
+    const auto velocity =
+        io::read_field(dir / "result.h5", snapshots.back().index, "velocity", shape);
+    EXPECT_EQ(shape, (std::vector<long>{static_cast<long>(n), 3}));
+    for (double v : points.values) EXPECT_TRUE(std::isfinite(v));
+    for (double v : velocity.values) EXPECT_TRUE(std::isfinite(v));
+  }
   std::filesystem::remove_all(dir);
 }
 
@@ -65,3 +86,5 @@ TEST(Examples, ValleyRaster) { run_example("valley_raster.json"); }
 // The dissertation-resolution SMPM flume takes minutes: its start here, the whole run in the
 // long validation (FlumeSmpmLong).
 TEST(Examples, FlumeSmpmStart) { run_example("flume_smpm.json", 0.01); }
+// The SPH dam break takes about two minutes on two cores (some 6000 steps): its start here.
+TEST(Examples, DamBreakSphStart) { run_example("dam_break_sph.json", 0.005); }

@@ -2,23 +2,43 @@
 // From a valid scenario to a Simulation, with the defaults filled in.
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "debris/core/error.hpp"
 #include "debris/runtime/simulation.hpp"
 #include "debris/shallow/config.hpp"
+#include "debris/sph/config.hpp"
 #include "debris/v1/scenario.pb.h"
 
 namespace debris::scenario {
 
-// The terrain surface of a shallow model (throws ScenarioError for a bad raster).
-std::shared_ptr<const terrain::Surface> build_surface(const v1::Terrain& terrain);
+// A terrain surface (throws ScenarioError naming `field` for a bad raster).
+std::shared_ptr<const terrain::Surface> build_surface(const v1::Terrain& terrain,
+                                                      const std::string& field = "shallow.terrain");
 
 // The solver configuration with every default applied (angles in radians).
 shallow::Config shallow_config(const v1::ShallowModel& model);
 
+// The particle model's solver configuration with every default applied: gravity, c_0 (given,
+// U_ref / M, or 10 U_ref), h_over_dx, the numerics. Pure arithmetic: it does not validate.
+sph::Config particles_config(const v1::ParticlesModel& model);
+
+// U_ref (m/s): reference_speed, or 2 sqrt(|g| H0) with H0 the height of the tallest fluid
+// block (physics/sph-dem.md sections 4.2, 8).
+double particles_reference_speed(const v1::ParticlesModel& model);
+
+// Marker layers behind a wall: ceil(2 h / dx), 3 at the default h_over_dx (section 5).
+int particles_marker_layers(const v1::ParticlesModel& model);
+
+// Every problem with a scenario: validate_scenario, then the checks that need the model's
+// configuration (the shallow model's initial mass inside its grid). Empty when it can be built.
+std::vector<FieldError> check_scenario(const v1::Scenario& scenario);
+
 // Validates, then builds; throws ScenarioError.
 std::unique_ptr<runtime::Simulation> build_simulation(const v1::Scenario& scenario);
 
-// "shallow/finite_volume 432 x 72 cells" without building the state.
+// "shallow/finite_volume 432 x 72 cells" or "particles/sph ~6400 fluid particles, dx = ..."
+// without building the state.
 std::string describe_scenario(const v1::Scenario& scenario);
 
 }  // namespace debris::scenario

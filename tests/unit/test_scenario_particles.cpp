@@ -1,0 +1,362 @@
+// The particle (SPH) model in scenario files: loading, every validation rule naming its field,
+// the defaults of c_0, and the build of the solver's initial state.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <set>
+
+#include "debris/core/error.hpp"
+#include "debris/scenario/build.hpp"
+#include "debris/scenario/load.hpp"
+#include "debris/scenario/validate.hpp"
+#include "debris/sph/solver.hpp"
+
+using namespace debris;
+
+namespace {
+
+// A tank of 20 x 4 x 20 dx (dx = 1 cm), open at the top, with a 10 x 4 x 10 dx block of water
+// against its x_min wall: 400 fluid particles.
+constexpr const char* tank_json = R"({
+  "name": "tank",
+  "end_time": 0.01,
+  "output_interval": 0.005,
+  "particles": {
+    "spacing": 0.01,
+    "domain": { "lower": { "x": 0, "y": 0, "z": 0 }, "upper": { "x": 0.2, "y": 0.04, "z": 0.2 } },
+    "fluid_blocks": [
+      { "box": { "lower": { "x": 0, "y": 0, "z": 0 }, "upper": { "x": 0.1, "y": 0.04, "z": 0.1 } },
+        "hydrostatic": true }
+    ],
+    "walls": [
+      { "box": { "box": { "lower": { "x": 0, "y": 0, "z": 0 },
+                          "upper": { "x": 0.2, "y": 0.04, "z": 0.2 } },
+                 "open_faces": ["FACE_Z_MAX"] } }
+    ]
+  }
+})";
+
+v1::Scenario tank() { return scenario::parse_scenario(tank_json); }
+
+v1::Vec3 vec(double x, double y, double z) {
+  v1::Vec3 v;
+  v.set_x(x);
+  v.set_y(y);
+  v.set_z(z);
+  return v;
+}
+
+void set_box(v1::Box* b, v1::Vec3 lo, v1::Vec3 hi) {
+  *b->mutable_lower() = lo;
+  *b->mutable_upper() = hi;
+}
+
+std::string all_errors(const v1::Scenario& s) { return describe(scenario::validate_scenario(s)); }
+
+bool names(const v1::Scenario& s, const std::string& field) {
+  for (const auto& e : scenario::validate_scenario(s))
+    if (e.field == field) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST(ScenarioParticles, TankLoadsValidatesAndBuilds) {
+  const auto s = tank();
+  ASSERT_TRUE(s.has_particles());
+  EXPECT_EQ(all_errors(s), "");
+  EXPECT_TRUE(scenario::check_scenario(s).empty());
+  EXPECT_EQ(
+      scenario::describe_scenario(s).rfind("particles/sph ~400 fluid particles, dx = 0.01 m", 0),
+      0u)
+      << scenario::describe_scenario(s);
+  const auto sim = scenario::build_simulation(s);
+  const auto* solver = dynamic_cast<const sph::ParticleSolver*>(sim.get());
+  ASSERT_NE(solver, nullptr);
+  EXPECT_EQ(solver->fluid().size(), 400u);
+  EXPECT_GT(solver->markers().size(), 0u);
+  EXPECT_DOUBLE_EQ(solver->smoothing_length(), 1.3 * 0.01);
+  // Hydrostatic start: the bottom layer is denser than the top one.
+  double rho_min = 1e9, rho_max = 0;
+  for (double rho : solver->fluid().density)
+    rho_min = std::min(rho_min, rho), rho_max = std::max(rho_max, rho);
+  EXPECT_GT(rho_max, rho_min);
+  EXPECT_TRUE(sim->state_is_finite());
+}
+
+TEST(ScenarioParticles, BoxWallMarkersFollowTheOpenFaces) {
+  // Closed at x-, x+, y-, y+, z-; 3 layers: (20 + 6)(4 + 6)(20 + 3) - 20 * 4 * 20 markers.
+  auto s = tank();
+  const auto closed = [&] {
+    const auto sim = scenario::build_simulation(s);
+    return dynamic_cast<const sph::ParticleSolver&>(*sim).markers().size();
+  };
+  EXPECT_EQ(closed(), 26u * 10 * 23 - 20 * 4 * 20);
+  // Periodic y: the faces across it are open, whatever open_faces says.
+  s.mutable_particles()->mutable_domain()->mutable_upper()->set_y(0.08);
+  s.mutable_particles()->mutable_walls(0)->mutable_box()->mutable_box()->mutable_upper()->set_y(
+      0.08);
+  s.mutable_particles()->mutable_fluid_blocks(0)->mutable_box()->mutable_upper()->set_y(0.08);
+  s.mutable_particles()->set_periodic_y(true);
+  ASSERT_EQ(all_errors(s), "");
+  EXPECT_EQ(closed(), 26u * 8 * 23 - 20 * 8 * 20);
+}
+
+TEST(ScenarioParticles, BlocksVelocitiesAndIds) {
+  auto s = tank();
+  auto* p = s.mutable_particles();
+  auto* second = p->add_fluid_blocks();
+  set_box(second->mutable_box(), vec(0.15, 0, 0), vec(0.2, 0.04, 0.05));
+  *second->mutable_velocity() = vec(-0.5, 0, 0.25);
+  ASSERT_EQ(all_errors(s), "");
+  const auto sim = scenario::build_simulation(s);
+  const auto& f = dynamic_cast<const sph::ParticleSolver&>(*sim).fluid();
+  ASSERT_EQ(f.size(), 400u + 5 * 4 * 5);
+  std::set<std::uint32_t> ids(f.id.begin(), f.id.end());
+  EXPECT_EQ(ids.size(), f.size());
+  EXPECT_EQ(*ids.rbegin(), f.size() - 1);
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const bool moving = f.id[i] >= 400;  // ids continue across blocks
+    EXPECT_EQ(f.vx[i], moving ? -0.5 : 0.0);
+    EXPECT_EQ(f.vz[i], moving ? 0.25 : 0.0);
+  }
+}
+
+TEST(ScenarioParticles, PlaneAndTerrainWallsBuildMarkers) {
+  auto s = tank();
+  auto* p = s.mutable_particles();
+  p->clear_walls();
+  auto* plane = p->add_walls()->mutable_plane();
+  *plane->mutable_point() = vec(0, 0, 0);
+  *plane->mutable_normal() = vec(1, 0, 0);
+  auto* bed = p->add_walls()->mutable_terrain();
+  bed->mutable_terrain()->mutable_plane()->set_slope_deg(0);
+  bed->set_x_min(-0.03);
+  bed->set_x_max(0.23);
+  bed->set_y_min(-0.03);
+  bed->set_y_max(0.07);
+  ASSERT_EQ(all_errors(s), "");
+  const auto sim = scenario::build_simulation(s);
+  const auto& m = dynamic_cast<const sph::ParticleSolver&>(*sim).markers();
+  // The bed: 26 x 10 points in 3 layers; the plane: markers behind x = 0 only.
+  EXPECT_GT(m.size(), 26u * 10 * 3);
+  for (std::size_t k = 0; k < m.size(); ++k) EXPECT_TRUE(m.x[k] < 0 || m.z[k] < 0);
+}
+
+TEST(ScenarioParticles, SoundSpeedDefaults) {
+  const double g = 9.81, h0 = 0.1;  // the block is 0.1 m high
+  auto s = tank();
+  // Nothing given: c_0 = 10 U_ref = 20 sqrt(g H0).
+  EXPECT_NEAR(scenario::particles_config(s.particles()).fluid.sound_speed, 20 * std::sqrt(g * h0),
+              1e-12);
+  EXPECT_NEAR(scenario::particles_reference_speed(s.particles()), 2 * std::sqrt(g * h0), 1e-12);
+  // A Mach number: c_0 = U_ref / M.
+  s.mutable_particles()->mutable_fluid()->set_mach_number(0.05);
+  EXPECT_EQ(all_errors(s), "");
+  EXPECT_NEAR(scenario::particles_config(s.particles()).fluid.sound_speed,
+              2 * std::sqrt(g * h0) / 0.05, 1e-12);
+  s.mutable_particles()->mutable_fluid()->set_reference_speed(3);
+  EXPECT_NEAR(scenario::particles_config(s.particles()).fluid.sound_speed, 60, 1e-12);
+  // The tallest block sets H0.
+  s = tank();
+  auto* tall = s.mutable_particles()->add_fluid_blocks();
+  set_box(tall->mutable_box(), vec(0.15, 0, 0), vec(0.2, 0.04, 0.16));
+  EXPECT_NEAR(scenario::particles_config(s.particles()).fluid.sound_speed, 20 * std::sqrt(g * 0.16),
+              1e-12);
+  // Other defaults (physics/sph-dem.md section 14).
+  const auto c = scenario::particles_config(tank().particles());
+  EXPECT_EQ(c.fluid.reference_density, 1000);
+  EXPECT_EQ(c.fluid.viscosity, 1e-3);
+  EXPECT_EQ(c.fluid.gamma, 7);
+  EXPECT_EQ(c.numerics.h_over_dx, 1.3);
+  EXPECT_EQ(c.numerics.kernel, sph::KernelType::wendland_c2);
+  EXPECT_EQ(c.numerics.density_diffusion, sph::DensityDiffusion::molteni);
+  EXPECT_EQ(c.numerics.delta, 0.1);
+  EXPECT_EQ(c.numerics.alpha, 0.01);
+  EXPECT_EQ(c.numerics.beta, 0);
+  EXPECT_EQ(c.numerics.laminar, sph::LaminarViscosity::morris);
+  EXPECT_TRUE(c.numerics.no_slip_walls);
+  EXPECT_EQ(c.numerics.cfl, 0.25);
+  EXPECT_EQ(c.gravity[2], -9.81);
+  EXPECT_EQ(scenario::particles_marker_layers(tank().particles()), 3);
+}
+
+TEST(ScenarioParticles, OptionsReachTheConfig) {
+  auto s = tank();
+  auto* n = s.mutable_particles()->mutable_numerics();
+  n->set_kernel(v1::SphNumerics::KERNEL_CUBIC_SPLINE);
+  n->set_density_diffusion(v1::SphNumerics::DENSITY_DIFFUSION_NONE);
+  n->set_laminar_viscosity(v1::SphNumerics::LAMINAR_VISCOSITY_NONE);
+  n->set_wall_slip(v1::SphNumerics::WALL_SLIP_FREE_SLIP);
+  n->set_h_over_dx(1.5);
+  n->set_alpha(0);  // 0 differs from the default 0.01
+  n->set_cfl(0.2);
+  s.mutable_particles()->mutable_fluid()->set_viscosity(0);
+  *s.mutable_particles()->mutable_gravity() = vec(0, 0, -1);
+  ASSERT_EQ(all_errors(s), "");
+  const auto c = scenario::particles_config(s.particles());
+  EXPECT_EQ(c.numerics.kernel, sph::KernelType::cubic_spline);
+  EXPECT_EQ(c.numerics.density_diffusion, sph::DensityDiffusion::none);
+  EXPECT_EQ(c.numerics.laminar, sph::LaminarViscosity::none);
+  EXPECT_FALSE(c.numerics.no_slip_walls);
+  EXPECT_EQ(c.numerics.h_over_dx, 1.5);
+  EXPECT_EQ(c.numerics.alpha, 0);
+  EXPECT_EQ(c.numerics.cfl, 0.2);
+  EXPECT_EQ(c.fluid.viscosity, 0);
+  EXPECT_EQ(c.gravity[2], -1);
+  EXPECT_NO_THROW((void)scenario::build_simulation(s));
+  n->set_density_diffusion(v1::SphNumerics::DENSITY_DIFFUSION_FOURTAKAS);
+  EXPECT_EQ(scenario::particles_config(s.particles()).numerics.density_diffusion,
+            sph::DensityDiffusion::fourtakas);
+}
+
+TEST(ScenarioParticles, EveryRuleNamesItsField) {
+  using Edit = std::function<void(v1::ParticlesModel&)>;
+  struct Case {
+    const char* field;
+    Edit edit;
+  };
+  const Case cases[] = {
+      {"particles.spacing", [](auto& p) { p.set_spacing(0); }},
+      {"particles.spacing", [](auto& p) { p.set_spacing(1e-5); }},  // ~1e11 particles
+      {"particles.domain", [](auto& p) { p.clear_domain(); }},
+      {"particles.domain.upper.x", [](auto& p) { p.mutable_domain()->mutable_upper()->set_x(-1); }},
+      {"particles.gravity", [](auto& p) { *p.mutable_gravity() = vec(0, 0, NAN); }},
+      {"particles.fluid.density", [](auto& p) { p.mutable_fluid()->set_density(-1); }},
+      {"particles.fluid.viscosity", [](auto& p) { p.mutable_fluid()->set_viscosity(-1e-3); }},
+      {"particles.fluid.gamma", [](auto& p) { p.mutable_fluid()->set_gamma(0.5); }},
+      {"particles.fluid.background_pressure",
+       [](auto& p) { p.mutable_fluid()->set_background_pressure(-1); }},
+      {"particles.fluid.sound_speed", [](auto& p) { p.mutable_fluid()->set_sound_speed(-1); }},
+      {"particles.fluid.sound_speed",  // below 10 U_ref = 19.8 m/s
+       [](auto& p) { p.mutable_fluid()->set_sound_speed(15); }},
+      {"particles.fluid.sound_speed",  // an explicit U_ref is checked too
+       [](auto& p) {
+         p.mutable_fluid()->set_reference_speed(5);
+         p.mutable_fluid()->set_sound_speed(40);
+       }},
+      {"particles.fluid.mach_number", [](auto& p) { p.mutable_fluid()->set_mach_number(0.2); }},
+      {"particles.fluid.mach_number", [](auto& p) { p.mutable_fluid()->set_mach_number(0); }},
+      {"particles.fluid.reference_speed",
+       [](auto& p) { p.mutable_fluid()->set_reference_speed(-1); }},
+      {"particles.fluid.reference_speed",  // no gravity: the default U_ref is 0
+       [](auto& p) { *p.mutable_gravity() = vec(0, 0, 0); }},
+      {"particles.fluid_blocks", [](auto& p) { p.clear_fluid_blocks(); }},
+      {"particles.fluid_blocks[0].box", [](auto& p) { p.mutable_fluid_blocks(0)->clear_box(); }},
+      {"particles.fluid_blocks[0].box.upper.x",  // outside the domain
+       [](auto& p) { p.mutable_fluid_blocks(0)->mutable_box()->mutable_upper()->set_x(0.3); }},
+      {"particles.fluid_blocks[0].box.lower.z",
+       [](auto& p) { p.mutable_fluid_blocks(0)->mutable_box()->mutable_lower()->set_z(-0.1); }},
+      {"particles.fluid_blocks[0].box.upper.z",  // thinner than dx
+       [](auto& p) { p.mutable_fluid_blocks(0)->mutable_box()->mutable_upper()->set_z(0.005); }},
+      {"particles.fluid_blocks[0].box.upper.y",  // empty
+       [](auto& p) { p.mutable_fluid_blocks(0)->mutable_box()->mutable_upper()->set_y(0); }},
+      {"particles.fluid_blocks[0].velocity",
+       [](auto& p) { *p.mutable_fluid_blocks(0)->mutable_velocity() = vec(INFINITY, 0, 0); }},
+      {"particles.fluid_blocks[1].box",  // overlaps block 0
+       [](auto& p) { *p.add_fluid_blocks() = p.fluid_blocks(0); }},
+      {"particles.walls[1]", [](auto& p) { p.add_walls(); }},
+      {"particles.walls[0].box.box",
+       [](auto& p) { p.mutable_walls(0)->mutable_box()->clear_box(); }},
+      {"particles.walls[0].box.box.upper.z",  // no volume
+       [](auto& p) {
+         p.mutable_walls(0)->mutable_box()->mutable_box()->mutable_upper()->set_z(0);
+       }},
+      {"particles.walls[0].box.open_faces[1]",
+       [](auto& p) {
+         p.mutable_walls(0)->mutable_box()->add_open_faces(v1::BoxWall::FACE_UNSPECIFIED);
+       }},
+      {"particles.walls[1].plane.normal",
+       [](auto& p) { *p.add_walls()->mutable_plane()->mutable_point() = vec(0, 0, 0); }},
+      {"particles.walls[1].plane.normal",
+       [](auto& p) { *p.add_walls()->mutable_plane()->mutable_normal() = vec(0, 0, 0); }},
+      {"particles.walls[1].terrain.terrain",
+       [](auto& p) {
+         auto* t = p.add_walls()->mutable_terrain();
+         t->set_x_max(1);
+         t->set_y_max(1);
+       }},
+      {"particles.walls[1].terrain.x_max",
+       [](auto& p) { p.add_walls()->mutable_terrain()->mutable_terrain()->mutable_plane(); }},
+      {"particles.walls[1].terrain.terrain.plane.slope_deg",
+       [](auto& p) {
+         auto* t = p.add_walls()->mutable_terrain();
+         t->mutable_terrain()->mutable_plane()->set_slope_deg(95);
+         t->set_x_max(1);
+         t->set_y_max(1);
+       }},
+      {"particles.numerics.h_over_dx", [](auto& p) { p.mutable_numerics()->set_h_over_dx(2); }},
+      {"particles.numerics.h_over_dx", [](auto& p) { p.mutable_numerics()->set_h_over_dx(1); }},
+      {"particles.numerics.delta", [](auto& p) { p.mutable_numerics()->set_delta(-0.1); }},
+      {"particles.numerics.alpha", [](auto& p) { p.mutable_numerics()->set_alpha(2); }},
+      {"particles.numerics.beta", [](auto& p) { p.mutable_numerics()->set_beta(-1); }},
+      {"particles.numerics.cfl", [](auto& p) { p.mutable_numerics()->set_cfl(0); }},
+      {"particles.numerics.cfl", [](auto& p) { p.mutable_numerics()->set_cfl(1.5); }},
+      {"particles.periodic_y", [](auto& p) { p.set_periodic_y(true); }},  // 4 dx: too thin
+      {"particles.periodic_x",  // 20.5 dx: not a whole number of spacings
+       [](auto& p) {
+         p.set_periodic_x(true);
+         p.mutable_domain()->mutable_upper()->set_x(0.205);
+       }},
+      {"particles.walls[0].box.box",  // sticks out of the domain along periodic x
+       [](auto& p) {
+         p.set_periodic_x(true);
+         p.mutable_walls(0)->mutable_box()->mutable_box()->mutable_lower()->set_x(-0.01);
+       }},
+  };
+  for (const auto& c : cases) {
+    auto s = tank();
+    c.edit(*s.mutable_particles());
+    EXPECT_TRUE(names(s, c.field)) << c.field << " not named; errors: " << all_errors(s);
+  }
+}
+
+TEST(ScenarioParticles, MessagesGiveTheReason) {
+  auto s = tank();
+  s.mutable_particles()->mutable_numerics()->set_h_over_dx(2);
+  EXPECT_EQ(all_errors(s), "particles.numerics.h_over_dx: must be in [1.1, 1.5], got 2");
+  s = tank();
+  s.mutable_particles()->mutable_fluid()->set_sound_speed(15);
+  EXPECT_NE(all_errors(s).find("must be at least 10 U_ref = 19.8"), std::string::npos)
+      << all_errors(s);
+  // The minimum length of a periodic axis is the neighbour grid's: 7 dx at h = 1.3 dx.
+  s = tank();
+  s.mutable_particles()->set_periodic_y(true);
+  EXPECT_NE(all_errors(s).find("at least 0.07 m (7 dx)"), std::string::npos) << all_errors(s);
+  s.mutable_particles()->mutable_domain()->mutable_upper()->set_y(0.07);
+  s.mutable_particles()->mutable_walls(0)->mutable_box()->mutable_box()->mutable_upper()->set_y(
+      0.07);
+  EXPECT_EQ(all_errors(s), "");
+  EXPECT_NO_THROW((void)scenario::build_simulation(s));
+  // build_simulation reports the same problems as a ScenarioError.
+  s.mutable_particles()->set_spacing(-1);
+  EXPECT_THROW((void)scenario::build_simulation(s), ScenarioError);
+}
+
+TEST(ScenarioParticles, JsonRoundTripAndEnumNames) {
+  const auto s = tank();
+  const auto json = scenario::to_json(s);
+  EXPECT_NE(json.find("FACE_Z_MAX"), std::string::npos);
+  EXPECT_EQ(scenario::parse_scenario(json).SerializeAsString(), s.SerializeAsString());
+  EXPECT_THROW(scenario::parse_scenario(R"({"particles": {"fluid": {"sound_speed": 30,
+                                                                    "mach_number": 0.1}}})"),
+               ScenarioError)
+      << "sound_speed and mach_number are one oneof";
+}
+
+TEST(ScenarioParticles, TerrainRasterPathsAreInlined) {
+  auto s = tank();
+  auto* bed = s.mutable_particles()->add_walls()->mutable_terrain();
+  bed->mutable_terrain()->mutable_raster()->set_path(
+      (std::filesystem::path(DEBRIS_SOURCE_DIR) / "examples/terrain/valley.asc").string());
+  scenario::inline_files(s, std::filesystem::temp_directory_path());
+  const auto& raster = s.particles().walls(1).terrain().terrain().raster();
+  EXPECT_TRUE(raster.path().empty());
+  EXPECT_FALSE(raster.content().empty());
+  // The server reads no client paths: a path left in is named.
+  bed = s.mutable_particles()->add_walls()->mutable_terrain();
+  bed->mutable_terrain()->mutable_raster()->set_path("valley.asc");
+  EXPECT_TRUE(names(s, "particles.walls[2].terrain.terrain.raster.path")) << all_errors(s);
+}
