@@ -63,7 +63,7 @@ target_link_libraries(debris PUBLIC debris_proto Eigen3::Eigen OpenMP::OpenMP_CX
 # machine that builds (and runs) them.
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag(-march=native DEBRIS_HAVE_MARCH_NATIVE)
-set(DEBRIS_HOT_FLAGS -O3)
+set(DEBRIS_HOT_FLAGS -O3 -fno-math-errno)
 if(DEBRIS_HAVE_MARCH_NATIVE)
   list(APPEND DEBRIS_HOT_FLAGS -march=native)
 endif()

@@ -82,8 +82,8 @@ struct FluidLoop {
     double* __restrict t_ax = t.ax.data();
     double* __restrict t_ay = t.ay.data();
     double* __restrict t_az = t.az.data();
-    // Each pair's terms into per-pair arrays (no reduction, so the loop vectorises); the
-    // divisions by r^2 + eta^2 and by rho_bar share one reciprocal.
+    // Each pair's terms into per-pair arrays, summed afterwards in a fixed order; the divisions
+    // by r^2 + eta^2 and by rho_bar share one reciprocal.
     for (int n = 0; n < count; ++n) {
       const std::uint32_t k = hit[n];
       const std::uint32_t j = cj[k];
