@@ -26,6 +26,7 @@ bench: build
 	$(BUILD)/bench/bench_smpm --benchmark_counters_tabular=true
 	$(BUILD)/bench/bench_service
 	OMP_NUM_THREADS=1 $(BUILD)/bench/bench_accuracy
+	$(BUILD)/bench/bench_sph --benchmark_counters_tabular=true
 
 clean:
 	rm -rf $(BUILD)
