@@ -88,10 +88,13 @@ RunOutcome run_loop(Simulation& simulation, io::ResultFile& result, const RunLoo
                                  std::to_string(simulation.step_count()) + " is not positive");
       dt = std::min(dt, t_output - simulation.time());
       simulation.advance(dt);
-      if (!simulation.state_is_finite())
+      if (!simulation.state_is_finite()) {
+        const std::string problem = simulation.state_problem();
         throw std::runtime_error("the state became non-finite at step " +
                                  std::to_string(simulation.step_count()) +
-                                 ", t = " + std::to_string(simulation.time()) + " s");
+                                 ", t = " + std::to_string(simulation.time()) + " s" +
+                                 (problem.empty() ? "" : ": " + problem));
+      }
       if (std::chrono::duration<double>(Clock::now() - last_report).count() >=
           options.progress_interval_s) {
         observer.on_progress(progress_of(simulation, options, start, dt));

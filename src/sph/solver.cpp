@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
 
@@ -288,6 +289,8 @@ runtime::Diagnostics ParticleSolver::diagnostics() const {
           {"kinetic_energy", kinetic},
           {"potential_energy", potential},
           {"max_speed", std::sqrt(v2)},
+          // max |v| / c_0: above 0.1 the weak compressibility no longer holds (section 8).
+          {"max_mach", std::sqrt(v2) / eos_.reference_sound_speed()},
           {"min_density_ratio", rho_min / rho0},
           {"max_density_ratio", rho_max / rho0},
           {"dt", last_dt_},
@@ -329,14 +332,34 @@ std::vector<runtime::Field> ParticleSolver::fields() const {
   return out;
 }
 
+namespace {
+
+// Whether particle i's state is usable: finite position, velocity and density, density > 0.
+bool particle_ok(const ParticleSet& f, std::size_t i) {
+  return std::isfinite(f.x[i] + f.y[i] + f.z[i] + f.vx[i] + f.vy[i] + f.vz[i]) &&
+         std::isfinite(f.density[i]) && f.density[i] > 0;
+}
+
+}  // namespace
+
 bool ParticleSolver::state_is_finite() const {
-  const ParticleSet& f = fluid_;
-  for (std::size_t i = 0; i < f.size(); ++i) {
-    if (!std::isfinite(f.x[i] + f.y[i] + f.z[i] + f.vx[i] + f.vy[i] + f.vz[i] + f.density[i])) {
-      return false;
-    }
+  for (std::size_t i = 0; i < fluid_.size(); ++i) {
+    if (!particle_ok(fluid_, i)) return false;
   }
   return true;
+}
+
+std::string ParticleSolver::state_problem() const {
+  const ParticleSet& f = fluid_;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    if (particle_ok(f, i)) continue;
+    std::ostringstream s;
+    s << "particle " << f.id[i] << " at (" << f.x[i] << ", " << f.y[i] << ", " << f.z[i]
+      << ") m, velocity (" << f.vx[i] << ", " << f.vy[i] << ", " << f.vz[i] << ") m/s, density "
+      << f.density[i] << " kg/m^3";
+    return s.str();
+  }
+  return {};
 }
 
 std::size_t ParticleSolver::bytes() const {

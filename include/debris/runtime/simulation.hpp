@@ -28,8 +28,12 @@ class Simulation {
   virtual Diagnostics diagnostics() const = 0;
   virtual io::Mesh mesh() const = 0;
   virtual std::vector<Field> fields() const = 0;
-  // False once any state value is NaN or infinite.
+  // False once any state value is NaN or infinite (or otherwise unphysical, e.g. a density
+  // <= 0).
   virtual bool state_is_finite() const = 0;
+  // What is wrong when state_is_finite() is false, naming the value (e.g. "particle 17 at
+  // (0.1, 0, 0.2) m: density -3 kg/m^3"); empty when the solver has nothing to add.
+  virtual std::string state_problem() const { return {}; }
 };
 
 }  // namespace debris::runtime

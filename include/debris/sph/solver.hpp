@@ -33,7 +33,10 @@ class ParticleSolver final : public runtime::Simulation {
   runtime::Diagnostics diagnostics() const override;
   io::Mesh mesh() const override;
   std::vector<runtime::Field> fields() const override;
+  // False at a NaN or infinite position, velocity or density, or a density <= 0.
   bool state_is_finite() const override;
+  // The first such particle: its id, position and the offending value.
+  std::string state_problem() const override;
 
   const ParticleSet& fluid() const { return fluid_; }
   const MarkerSet& markers() const { return markers_; }

@@ -1,0 +1,83 @@
+// The SPH solver's bookkeeping: fluid leaving the domain is removed and counted, a broken state
+// names its particle, the Mach number diagnostic.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "debris/sph/geometry.hpp"
+#include "debris/sph/solver.hpp"
+
+namespace {
+using namespace debris::sph;
+
+// A 6 x 6 x 6 block of water in the middle of an open 1 m box, no walls, no gravity.
+Config open_box() {
+  Config c;
+  c.spacing = 0.05;
+  c.fluid.sound_speed = 10.0;
+  c.gravity = {0, 0, 0};
+  c.domain = {{0, 0, 0}, {1, 1, 1}};
+  return c;
+}
+
+ParticleSolver block_solver(const Config& c) {
+  ParticleSet fluid;
+  std::uint32_t id = 0;
+  fill_block(fluid, {{0.35, 0.35, 0.35}, {0.65, 0.65, 0.65}}, c.spacing,
+             TaitEquation(c.fluid.reference_density, c.fluid.sound_speed), 0, false, 0, id);
+  return ParticleSolver(c, std::move(fluid), MarkerSet{});
+}
+
+std::map<std::string, double> diagnostics(const ParticleSolver& s) {
+  const auto d = s.diagnostics();
+  return {d.begin(), d.end()};
+}
+
+TEST(SphSolver, FluidLeavingTheDomainIsRemovedAndCounted) {
+  const Config c = open_box();
+  ParticleSolver s = block_solver(c);
+  const std::size_t n = s.fluid().size();
+  const double mass0 = diagnostics(s)["mass"];
+  // Everything moves at 2 m/s along +x; the block's front reaches x = 1 after ~0.18 s.
+  s.set_velocity(std::vector<double>(n, 2.0), std::vector<double>(n, 0.0),
+                 std::vector<double>(n, 0.0));
+  while (s.time() < 0.5) s.advance(s.stable_time_step());
+  const auto d = diagnostics(s);
+  EXPECT_EQ(s.fluid().size(), 0u);
+  EXPECT_EQ(s.removed_count(), static_cast<long>(n));
+  EXPECT_NEAR(s.removed_mass(), mass0, 1e-12 * mass0);
+  EXPECT_EQ(d.at("removed_particles"), static_cast<double>(n));
+  EXPECT_TRUE(s.state_is_finite());
+}
+
+TEST(SphSolver, MachNumberIsTheLargestSpeedOverC0) {
+  const Config c = open_box();
+  ParticleSolver s = block_solver(c);
+  const std::size_t n = s.fluid().size();
+  std::vector<double> vx(n, 0.0);
+  vx[3] = 1.5;
+  s.set_velocity(vx, std::vector<double>(n, 0.0), std::vector<double>(n, 0.0));
+  const auto d = diagnostics(s);
+  EXPECT_DOUBLE_EQ(d.at("max_speed"), 1.5);
+  EXPECT_DOUBLE_EQ(d.at("max_mach"), 1.5 / c.fluid.sound_speed);
+  EXPECT_DOUBLE_EQ(d.at("max_density_ratio"), 1.0);  // at rest at rho_0
+}
+
+TEST(SphSolver, ABrokenStateNamesItsParticle) {
+  const Config c = open_box();
+  ParticleSolver s = block_solver(c);
+  EXPECT_TRUE(s.state_is_finite());
+  EXPECT_EQ(s.state_problem(), "");
+  const std::size_t n = s.fluid().size();
+  std::vector<double> vz(n, 0.0);
+  vz[5] = std::numeric_limits<double>::quiet_NaN();
+  s.set_velocity(std::vector<double>(n, 0.0), std::vector<double>(n, 0.0), vz);
+  EXPECT_FALSE(s.state_is_finite());
+  const std::string problem = s.state_problem();
+  EXPECT_NE(problem.find("particle "), std::string::npos) << problem;
+  EXPECT_NE(problem.find("nan"), std::string::npos) << problem;
+}
+
+}  // namespace
