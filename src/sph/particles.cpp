@@ -10,9 +10,8 @@ namespace {
 template <typename Set, typename F>
 void for_each_particle_array(Set& s, F&& f) {
   for (auto* a :
-       {&s.x,    &s.y,       &s.z,         &s.vx,           &s.vy,       &s.vz,          &s.ax,
-        &s.ay,   &s.az,      &s.x_n,       &s.y_n,          &s.z_n,      &s.vx_n,        &s.vy_n,
-        &s.vz_n, &s.density, &s.density_n, &s.density_rate, &s.pressure, &s.sound_speed, &s.mass}) {
+       {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.ax, &s.ay, &s.az, &s.vx_n, &s.vy_n, &s.vz_n,
+        &s.density, &s.density_n, &s.density_rate, &s.pressure, &s.sound_speed, &s.mass}) {
     f(*a);
   }
   f(s.cell);
@@ -61,9 +60,9 @@ std::size_t ParticleSet::add(double px, double py, double pz, double rho, double
                              std::uint8_t material_index, std::uint32_t identity) {
   const std::size_t i = size();
   resize(i + 1);
-  x[i] = x_n[i] = px;
-  y[i] = y_n[i] = py;
-  z[i] = z_n[i] = pz;
+  x[i] = px;
+  y[i] = py;
+  z[i] = pz;
   density[i] = density_n[i] = rho;
   mass[i] = m;
   phase[i] = p;

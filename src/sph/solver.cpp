@@ -214,9 +214,6 @@ void ParticleSolver::advance(double dt) {
   const double speed_n = max_speed();
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i) {
-    f.x_n[i] = f.x[i];
-    f.y_n[i] = f.y[i];
-    f.z_n[i] = f.z[i];
     f.vx_n[i] = f.vx[i];
     f.vy_n[i] = f.vy[i];
     f.vz_n[i] = f.vz[i];

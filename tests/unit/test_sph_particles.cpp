@@ -42,9 +42,6 @@ ParticleArrays arrays_of(ParticleSet& s) {
            {"ax", &s.ax},
            {"ay", &s.ay},
            {"az", &s.az},
-           {"x_n", &s.x_n},
-           {"y_n", &s.y_n},
-           {"z_n", &s.z_n},
            {"vx_n", &s.vx_n},
            {"vy_n", &s.vy_n},
            {"vz_n", &s.vz_n},
@@ -60,12 +57,12 @@ ParticleArrays arrays_of(ParticleSet& s) {
 }
 
 // A new member must be added to for_each_particle_array in particles.cpp (and here).
-static_assert(sizeof(ParticleSet) == 26 * sizeof(std::vector<double>),
+static_assert(sizeof(ParticleSet) == 23 * sizeof(std::vector<double>),
               "ParticleSet changed: update for_each_particle_array and these tests");
 static_assert(sizeof(MarkerSet) == 14 * sizeof(std::vector<double>),
               "MarkerSet changed: update for_each_marker_array and these tests");
 
-constexpr std::size_t kParticleBytes = 21 * sizeof(double) + 2 * sizeof(std::uint32_t) + 3;
+constexpr std::size_t kParticleBytes = 18 * sizeof(double) + 2 * sizeof(std::uint32_t) + 3;
 constexpr std::size_t kMarkerBytes = 13 * sizeof(double) + sizeof(std::uint32_t);
 
 // Value of array a for the particle with original index p (flags are kept 0 or 1 separately).
@@ -130,9 +127,6 @@ TEST(SphParticleSet, AddAppendsAParticleAtRest) {
   EXPECT_EQ(s.x[1], -1.0);
   EXPECT_EQ(s.y[1], -2.0);
   EXPECT_EQ(s.z[1], -3.0);
-  EXPECT_EQ(s.x_n[1], -1.0);  // the start-of-step copies too
-  EXPECT_EQ(s.y_n[1], -2.0);
-  EXPECT_EQ(s.z_n[1], -3.0);
   EXPECT_EQ(s.density[1], 999.0);
   EXPECT_EQ(s.density_n[1], 999.0);
   EXPECT_EQ(s.mass[1], 0.25);

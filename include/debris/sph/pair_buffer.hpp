@@ -1,7 +1,6 @@
 #pragma once
-// The neighbours of one particle, gathered before its pair terms are evaluated: a branch-free
-// first pass over the candidate runs of the cell grid keeps the pairs with r < 2h (index and
-// x_ij), so that the second pass, the physics, runs over hits only.
+// Neighbour candidates packed from the cell grid and selected branch-free, so that the pair
+// physics runs over hits only (physics/sph-dem.md section 3).
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -9,49 +8,6 @@
 #include "debris/sph/neighbour_grid.hpp"
 
 namespace debris::sph {
-
-struct PairBuffer {
-  std::vector<std::uint32_t> j;
-  std::vector<double> dx, dy, dz, r2;
-  int count = 0;
-
-  void reserve(std::size_t n) {
-    if (j.size() >= n) return;
-    for (auto* a : {&dx, &dy, &dz, &r2}) a->resize(n);
-    j.resize(n);
-  }
-
-  // Collects the particles j != skip of the set at (x, y, z) (structure of arrays) within
-  // sqrt(support2) of (xi, yi, zi), searching cells within `reach` (support + drift since the
-  // sort), with x_ij = x_i - (x_j + periodic shift).
-  void gather(const GridGeometry& grid, const CellRanges& ranges, const double* x, const double* y,
-              const double* z, double xi, double yi, double zi, double reach, double support2,
-              std::uint32_t skip) {
-    count = 0;
-    for_each_candidate_run(grid, ranges, xi, yi, zi, reach,
-                           [&](std::uint32_t b, std::uint32_t e, double sx, double sy, double sz) {
-                             reserve(static_cast<std::size_t>(count) + (e - b));
-                             std::uint32_t* __restrict hj = j.data();
-                             double* __restrict hx = dx.data();
-                             double* __restrict hy = dy.data();
-                             double* __restrict hz = dz.data();
-                             double* __restrict hr = r2.data();
-                             int n = count;
-                             for (std::uint32_t k = b; k < e; ++k) {
-                               const double ddx = xi - (x[k] + sx), ddy = yi - (y[k] + sy),
-                                            ddz = zi - (z[k] + sz);
-                               const double rr = ddx * ddx + ddy * ddy + ddz * ddz;
-                               hj[n] = k;
-                               hx[n] = ddx;
-                               hy[n] = ddy;
-                               hz[n] = ddz;
-                               hr[n] = rr;
-                               n += (rr < support2) & (k != skip);
-                             }
-                             count = n;
-                           });
-  }
-};
 
 // The candidates shared by a group of particles (one cell of the sorted set): the particles
 // of the cells within `reach` of the group's bounding box, packed once with their periodic
@@ -118,6 +74,42 @@ struct CellCandidates {
     }
     hits = m;
   }
+};
+
+// The neighbours of one particle, by the same pack and select as the solver's grouped loops
+// (a group of one): index and x_ij of every pair with r < 2h. For single queries and tests.
+struct PairBuffer {
+  std::vector<std::uint32_t> j;
+  std::vector<double> dx, dy, dz, r2;
+  int count = 0;
+
+  // Collects the particles j != skip of the set at (x, y, z) (structure of arrays) within
+  // sqrt(support2) of (xi, yi, zi), searching cells within `reach` (support + drift since the
+  // sort), with x_ij = x_i - (x_j + periodic shift).
+  void gather(const GridGeometry& grid, const CellRanges& ranges, const double* x, const double* y,
+              const double* z, double xi, double yi, double zi, double reach, double support2,
+              std::uint32_t skip) {
+    candidates_.pack(grid, ranges, x, y, z, {xi, yi, zi}, {xi, yi, zi}, reach);
+    candidates_.select(xi, yi, zi, support2, skip);
+    count = candidates_.hits;
+    // Room for every candidate, as the packed arrays have.
+    const auto room = static_cast<std::size_t>(candidates_.count);
+    if (j.size() < room) {
+      for (auto* v : {&dx, &dy, &dz, &r2}) v->resize(room);
+      j.resize(room);
+    }
+    for (int n = 0; n < count; ++n) {
+      const std::uint32_t k = candidates_.hit[n];
+      j[n] = candidates_.j[k];
+      dx[n] = xi - candidates_.x[k];
+      dy[n] = yi - candidates_.y[k];
+      dz[n] = zi - candidates_.z[k];
+      r2[n] = candidates_.r2[k];
+    }
+  }
+
+ private:
+  CellCandidates candidates_;
 };
 
 }  // namespace debris::sph

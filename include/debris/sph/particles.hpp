@@ -14,12 +14,12 @@ enum class Phase : std::uint8_t { fluid = 0, soil = 1 };
 enum ParticleFlag : std::uint8_t { flag_none = 0, flag_remove = 1 };
 
 // The SPH continua (fluid now, soil later): state, start-of-step copies for the integrator,
-// rates, and bookkeeping. About 210 bytes per particle.
+// rates, and bookkeeping. About 190 bytes per particle.
 struct ParticleSet {
   // Position, velocity, acceleration (m, m/s, m/s^2).
   std::vector<double> x, y, z, vx, vy, vz, ax, ay, az;
-  // Position and velocity at the start of the step (symplectic integrator, section 11).
-  std::vector<double> x_n, y_n, z_n, vx_n, vy_n, vz_n;
+  // Velocity at the start of the step (the symplectic corrector needs v^n, not x^n; section 11).
+  std::vector<double> vx_n, vy_n, vz_n;
   // Density (kg/m^3), its value at the start of the step, its rate (kg/m^3/s), pressure (Pa),
   // local sound speed (m/s), mass (kg).
   std::vector<double> density, density_n, density_rate, pressure, sound_speed, mass;
