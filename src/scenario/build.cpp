@@ -107,6 +107,12 @@ shallow::SmpmConfig smpm_config(const v1::SmpmNumerics& n) {
   c.filter_order = n.has_filter_order() ? n.filter_order() : 12;
   c.filter_strength = n.has_filter_strength() ? n.filter_strength() : 36.84;
   c.interfacial_averaging = n.interfacial_averaging();
+  shallow::ShockFilterConfig& s = c.shock_filter;
+  s.enabled = n.shock_filter();
+  if (n.has_shock_filter_order()) s.order = n.shock_filter_order();
+  if (n.has_shock_filter_strength()) s.strength = n.shock_filter_strength();
+  if (n.has_shock_sensor_threshold()) s.threshold = n.shock_sensor_threshold();
+  if (n.has_shock_sensor_width()) s.width = n.shock_sensor_width();
   c.integrator = n.time_integrator() == v1::SmpmNumerics::SSP_RK3
                      ? shallow::TimeIntegrator::ssp_rk3
                      : shallow::TimeIntegrator::ssp_rk43;

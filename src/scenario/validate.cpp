@@ -115,6 +115,15 @@ void check_grid(Checker& c, const v1::ShallowModel& m, const terrain::AsciiGrid&
       c.fail(sf + ".filter_order", "must be in [1, 100], got " + number(n.filter_order()));
     if (n.has_filter_strength())
       c.range(sf + ".filter_strength", n.filter_strength(), 0, 100, true, false);
+    if (n.has_shock_filter_order() && (n.shock_filter_order() < 1 || n.shock_filter_order() > 100))
+      c.fail(sf + ".shock_filter_order",
+             "must be in [1, 100], got " + number(n.shock_filter_order()));
+    if (n.has_shock_filter_strength())
+      c.range(sf + ".shock_filter_strength", n.shock_filter_strength(), 0, 100, false, false);
+    if (n.has_shock_sensor_threshold())
+      c.range(sf + ".shock_sensor_threshold", n.shock_sensor_threshold(), -16, 0, true, false);
+    if (n.has_shock_sensor_width())
+      c.range(sf + ".shock_sensor_width", n.shock_sensor_width(), 0, 8, true, false);
     if (m.terrain().has_raster())
       c.fail("shallow.numerics.solver",
              "SMPM runs on the plane and the flume; use FINITE_VOLUME "

@@ -161,3 +161,27 @@ TEST(Scenario, MissingFileIsAClearError) {
     EXPECT_NE(std::string(e.what()).find("no such file"), std::string::npos);
   }
 }
+
+TEST(Scenario, SmpmShockFilterIsReadAndChecked) {
+  auto s = scenario::load_scenario_file(examples / "flume_smpm.json");
+  EXPECT_EQ(first_error(s), "");
+  auto* smpm = s.mutable_shallow()->mutable_numerics()->mutable_smpm();
+  EXPECT_TRUE(smpm->shock_filter());  // the dissertation-resolution flume runs with it
+  smpm->set_shock_sensor_width(0);
+  EXPECT_EQ(first_error(s).rfind("shallow.numerics.smpm.shock_sensor_width", 0), 0u)
+      << first_error(s);
+  smpm->clear_shock_sensor_width();
+  smpm->set_shock_filter_order(0);
+  EXPECT_EQ(first_error(s).rfind("shallow.numerics.smpm.shock_filter_order", 0), 0u)
+      << first_error(s);
+  smpm->clear_shock_filter_order();
+  smpm->set_shock_sensor_threshold(-2.5);
+  smpm->set_shock_filter_strength(10);
+  EXPECT_EQ(first_error(s), "");
+  const shallow::Config c = scenario::shallow_config(s.shallow());
+  EXPECT_TRUE(c.smpm.shock_filter.enabled);
+  EXPECT_EQ(c.smpm.shock_filter.threshold, -2.5);
+  EXPECT_EQ(c.smpm.shock_filter.strength, 10);
+  EXPECT_EQ(c.smpm.shock_filter.order, 2);  // default
+  EXPECT_EQ(c.smpm.shock_filter.width, 1.0);
+}

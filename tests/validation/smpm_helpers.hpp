@@ -25,6 +25,25 @@ inline shallow::Config smpm_config(std::shared_ptr<const terrain::Surface> surfa
   return c;
 }
 
+// ID2 wedge behind the gate at x_g = 0.10 m (section 6).
+inline double flume_id2_depth(double x) {
+  const double d = 0.10 - x;
+  return (d >= 0 && d <= 0.06895) ? 0.04207255 * (1.0 - d / 0.06895) : 0.0;
+}
+
+// The Denlinger & Iverson flume with the ID2 wedge (section 6) at N = 8 on sub_x x sub_y
+// subdomains: phi_int 40, delta 29 degrees, h_dry 4.2e-7 m, constant k = 1, end walls slip.
+inline shallow::Config flume_id2_config(int sub_x, int sub_y, shallow::BoundaryType side_walls) {
+  shallow::Config c =
+      smpm_config(terrain::curved_flume(rad(31.4), 0.40, 0.06), 0, 1.08, 0, 0.18, 8, sub_x, sub_y);
+  c.internal_friction = rad(40);
+  c.bed_friction = rad(29);
+  c.dry_depth = 4.2e-7;  // section 6: 1e-5 h_max(0)
+  c.boundaries.y_min = c.boundaries.y_max = side_walls;
+  set_depth(c, [](double x, double) { return flume_id2_depth(x); });
+  return c;
+}
+
 // Step any Simulation to exactly t_end (last step shortened); `after_step` runs after each.
 inline void run_sim_to(runtime::Simulation& s, double t_end,
                        const std::function<void()>& after_step = {}) {
@@ -70,6 +89,26 @@ class SmpmSampler {
   }
   const shallow::smpm::SpectralSolver& s_;
 };
+
+// A bound on any speed of a mass released at rest, from the initial state: the free fall
+// sqrt(2 g (z_top - z_low)) from the highest material point (bed + h cos zeta) to the lowest
+// bed point, plus the dam-break front speed 2 sqrt(k g h_max) that the earth pressure can add
+// (Ritter 1892). Friction only lowers it. Sampled on the SMPM nodes.
+inline double release_speed_bound(const shallow::smpm::SpectralSolver& s, double k_max) {
+  const terrain::Surface& surface = *s.config().surface;
+  double z_top = -std::numeric_limits<double>::infinity();
+  double z_low = std::numeric_limits<double>::infinity();
+  double h_max = 0;
+  for (long c = 0; c < s.node_count(); ++c) {
+    const double x = s.node_x()[c], y = s.node_y()[c], h = s.depth()[c];
+    const double z = surface.position(x, y)[2];
+    if (h > 0) z_top = std::max(z_top, z + h * std::cos(surface.inclination(x, y)));
+    z_low = std::min(z_low, z);
+    h_max = std::max(h_max, h);
+  }
+  const double g = s.config().gravity;
+  return std::sqrt(2 * g * (z_top - z_low)) + 2 * std::sqrt(k_max * g * h_max);
+}
 
 inline double min_of(const std::vector<double>& a) {
   return a.empty() ? 0.0 : *std::min_element(a.begin(), a.end());

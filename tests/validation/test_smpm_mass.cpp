@@ -29,21 +29,6 @@ shallow::Config cylinder_config(int subdomains, BoundaryType walls,
   return c;
 }
 
-// ID2 wedge on the default flume, coarse (section 6); constant k = 1.
-shallow::Config flume_config(int sub_x, int sub_y, BoundaryType side_walls) {
-  shallow::Config c =
-      smpm_config(terrain::curved_flume(rad(31.4), 0.40, 0.06), 0, 1.08, 0, 0.18, 8, sub_x, sub_y);
-  c.internal_friction = rad(40);
-  c.bed_friction = rad(29);
-  c.dry_depth = 4.2e-7;
-  c.boundaries.y_min = c.boundaries.y_max = side_walls;
-  set_depth(c, [](double x, double) {
-    const double d = 0.10 - x;
-    return (d >= 0 && d <= 0.06895) ? 0.04207255 * (1.0 - d / 0.06895) : 0.0;
-  });
-  return c;
-}
-
 struct MassRun {
   double worst_mass = 0, min_h = 0;
   long negative_means = 0;
@@ -90,7 +75,7 @@ TEST(SmpmMass, CylinderCollapseConservesMassAndStaysPositive) {
 TEST(SmpmMass, CoarseFlumeConservesMassWithSlipAndNoSlipWalls) {
   for (BoundaryType walls : {BoundaryType::slip_wall, BoundaryType::no_slip_wall}) {
     SCOPED_TRACE(int(walls));
-    shallow::smpm::SpectralSolver s(flume_config(54, 2, walls));
+    shallow::smpm::SpectralSolver s(flume_id2_config(54, 2, walls));
     const MassRun r = run_checking_mass(s, 0.15);
     std::printf(
         "SMPM flume %s, side walls %d: %ld steps, max mass error %.2e, centroid_x "

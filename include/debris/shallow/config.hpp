@@ -34,6 +34,17 @@ struct GridConfig {
 
 enum class TimeIntegrator { ssp_rk43, ssp_rk3 };
 
+// The SMPM shock filter (smpm/shock_filter.hpp): where the share of the modes from N/2 up in a
+// subdomain's depth exceeds 10^(threshold - width), a filter of order p_s and strength up to
+// alpha_s (reached at 10^(threshold + width)) is applied after the regular one.
+struct ShockFilterConfig {
+  bool enabled = false;
+  int order = 2;            // p_s
+  double strength = 36.84;  // alpha_s
+  double threshold = -3.0;  // s0 (log10 of the share)
+  double width = 1.0;       // kappa
+};
+
 // The spectral multidomain penalty discretisation (physics/depth-integrated.md section 4).
 struct SmpmConfig {
   int order = 8;                   // polynomial degree N (2..16)
@@ -42,6 +53,7 @@ struct SmpmConfig {
   int filter_order = 12;           // p of sigma_k = exp(-alpha (k/N)^p)
   double filter_strength = 36.84;  // alpha = -ln(1e-16)
   bool interfacial_averaging = false;
+  ShockFilterConfig shock_filter;
   TimeIntegrator integrator = TimeIntegrator::ssp_rk43;
 };
 

@@ -18,6 +18,7 @@
 #include "debris/shallow/smpm/filter.hpp"
 #include "debris/shallow/smpm/interfacial_averaging.hpp"
 #include "debris/shallow/smpm/limiter.hpp"
+#include "debris/shallow/smpm/shock_filter.hpp"
 #include "debris/shallow/smpm/velocity.hpp"
 #include "debris/shallow/time_step.hpp"
 
@@ -36,6 +37,14 @@ const Config& validated(const Config& c) {
   if (!(s.filter_order >= 1)) invalid("filter_order must be >= 1");
   if (!(s.filter_strength >= 0) || !std::isfinite(s.filter_strength)) {
     invalid("filter_strength must be finite and >= 0");
+  }
+  const ShockFilterConfig& sf = s.shock_filter;
+  if (sf.enabled) {
+    if (sf.order < 1) invalid("shock_filter order must be >= 1");
+    if (!(sf.strength >= 0) || !std::isfinite(sf.strength))
+      invalid("shock_filter strength must be finite and >= 0");
+    if (!(sf.width > 0) || !std::isfinite(sf.width) || !std::isfinite(sf.threshold))
+      invalid("shock_filter threshold must be finite and its width > 0");
   }
   check_common(c, "SMPM");
   return c;
@@ -97,6 +106,9 @@ SpectralSolver::SpectralSolver(const Config& config)
   d_t_ = d_.transpose();
   filt_ = filter_matrix(basis_, config_.smpm.filter_order, config_.smpm.filter_strength);
   filt_t_ = filt_.transpose();
+  if (config_.smpm.shock_filter.enabled) {
+    shock_filter_ = std::make_unique<ShockFilter>(basis_, config_.smpm.shock_filter);
+  }
   weights2_.resize(n2_);
   for (int j = 0; j < n1_; ++j) {
     for (int i = 0; i < n1_; ++i) weights2_[j * n1_ + i] = basis_.weights[i] * basis_.weights[j];
@@ -117,6 +129,7 @@ SpectralSolver::SpectralSolver(const Config& config)
   if (config_.smpm.interfacial_averaging) scratch_ = state_;
   outflow_rate_.assign(subdomain_count(), 0.0);
   negative_.assign(subdomain_count(), 0);
+  shocked_.assign(subdomain_count(), 0);
 
   const terrain::Surface& surface = *config_.surface;
   const double grav = config_.gravity;
@@ -414,6 +427,11 @@ void SpectralSolver::filter_subdomain(Conserved& q, int e) {
   }
 }
 
+void SpectralSolver::shock_filter_subdomain(Conserved& q, int e) {
+  const long base = index(e, 0, 0);
+  shocked_[e] = shock_filter_->apply(q.h.data() + base, q.hu.data() + base, q.hv.data() + base) > 0;
+}
+
 void SpectralSolver::dry_threshold(Conserved& q, int e) {
   const long base = index(e, 0, 0);
   for (long c = base; c < base + n2_; ++c) {
@@ -422,13 +440,18 @@ void SpectralSolver::dry_threshold(Conserved& q, int e) {
 }
 
 void SpectralSolver::end_of_step() {
-  // filter -> [interfacial averaging] -> positivity limiter -> dry threshold (section 4.4).
+  // filter -> [shock filter] -> [interfacial averaging] -> positivity limiter -> dry threshold
+  // (section 4.4).
   const int subdomains = subdomain_count();
+  const bool shock = shock_filter_ != nullptr;
   const bool averaging = config_.smpm.interfacial_averaging;
 #pragma omp parallel
   {
 #pragma omp for schedule(static)
-    for (int e = 0; e < subdomains; ++e) filter_subdomain(state_, e);
+    for (int e = 0; e < subdomains; ++e) {
+      filter_subdomain(state_, e);
+      if (shock) shock_filter_subdomain(state_, e);
+    }
     if (averaging) {
       const InterfaceGrid grid{order_, sub_x_, sub_y_, h_dry_};
 #pragma omp for schedule(static)
@@ -478,6 +501,8 @@ void SpectralSolver::advance(double dt) {
     negative_means_ += flag;
     flag = 0;
   }
+  shocked_count_ = 0;
+  for (unsigned char flag : shocked_) shocked_count_ += flag;
   time_ += dt;
   ++steps_;
 }
@@ -578,6 +603,7 @@ runtime::Diagnostics SpectralSolver::diagnostics() const {
           {"max_depth", max_depth},
           {"max_speed", std::sqrt(max_speed2)},
           {"kinetic_energy", 0.5 * config_.density * sum_ke},
+          {"shock_filtered", static_cast<double>(shocked_count_)},
           {"front_x", front}};
 }
 

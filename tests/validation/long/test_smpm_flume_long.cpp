@@ -30,12 +30,6 @@ double end_time() {
   return env ? std::atof(env) : 1.5;
 }
 
-// ID2 wedge behind the gate at x_g = 0.10 m (section 6).
-double id2_depth(double x) {
-  const double d = 0.10 - x;
-  return (d >= 0 && d <= 0.06895) ? 0.04207255 * (1.0 - d / 0.06895) : 0.0;
-}
-
 struct Variant {
   BoundaryType walls;
   EarthPressureMode mode;
@@ -43,20 +37,25 @@ struct Variant {
   std::string label;
 };
 
+// DEBRIS_FLUME_COARSENING=<k> divides both resolutions by k (2: 54 x 9 and 486 x 81).
+int coarsening() {
+  const char* env = std::getenv("DEBRIS_FLUME_COARSENING");
+  return env ? std::max(1, std::atoi(env)) : 1;
+}
+
+// The shock filter is on: without it the stopping front's under-resolved jump makes thin
+// nodes of the deposit run at up to 50 m/s after ~0.9 s and dt falls 10 to 30 fold (see
+// test_smpm_shock_filter.cpp). C = 0.45 for both solvers, as the finite-volume default.
 shallow::Config flume(const Variant& v) {
-  shallow::Config c =
-      base_config(terrain::curved_flume(rad(31.4), 0.40, 0.06), 0, 1.08, 0, 0.18, 972, 162);
-  c.smpm.order = 8;
-  c.smpm.subdomains_x = 108;
-  c.smpm.subdomains_y = 18;
-  c.internal_friction = rad(40);
-  c.bed_friction = rad(29);
+  const int k = coarsening();
+  shallow::Config c = flume_id2_config(108 / k, 18 / k, v.walls);
+  c.grid.cells_x = 972 / k;
+  c.grid.cells_y = 162 / k;
+  c.cfl = 0.45;
+  c.smpm.shock_filter.enabled = true;
   c.earth_pressure.mode = v.mode;
   c.earth_pressure.divergence_scale = 0.086;  // section 6: 0.01 U_ref / L_ref
   c.beta = v.beta;
-  c.dry_depth = 4.2e-7;  // section 6: 1e-5 h_max(0)
-  c.boundaries.y_min = c.boundaries.y_max = v.walls;
-  set_depth(c, [](double x, double) { return id2_depth(x); });
   return c;
 }
 
@@ -127,7 +126,10 @@ void run_variant(const Variant& v) {
   }
   shallow::fv::FiniteVolumeSolver fv(config);
   const double v0 = s.volume(), fv0 = fv.volume();
-  double worst = 0, min_h = 0;
+  const double speed_bound = release_speed_bound(s, s.earth_pressure().k_max());
+  double worst = 0, min_h = 0, max_speed = 0, min_dt = dt0;
+  long shocked_steps = 0;
+  double previous_time = 0;
   std::vector<double> times;
   for (double t : kTimes) {
     if (t <= t_end + 1e-12) times.push_back(t);
@@ -137,6 +139,10 @@ void run_variant(const Variant& v) {
     run_sim_to(s, t, [&] {
       worst = std::max(worst, std::abs(s.volume() - v0) / v0);
       min_h = std::min(min_h, min_of(s.depth()));
+      max_speed = std::max(max_speed, diagnostic(s, "max_speed"));
+      if (s.time() < t * (1 - 1e-14)) min_dt = std::min(min_dt, s.time() - previous_time);
+      previous_time = s.time();
+      shocked_steps += s.shock_filtered_count() > 0;
     });
     run_sim_to(fv, t);
     print_state("SMPM", s);
@@ -145,10 +151,15 @@ void run_variant(const Variant& v) {
   }
   std::printf("  SMPM max relative mass error %.2e, FV %.2e, SMPM negative means %ld\n", worst,
               std::abs(fv.volume() - fv0) / fv0, s.negative_mean_count());
+  std::printf(
+      "  SMPM max speed %.3f m/s (release bound %.3f), dt min %.3e s (first %.3e), steps with "
+      "the shock filter firing %ld of %ld\n",
+      max_speed, speed_bound, min_dt, dt0, shocked_steps, s.step_count());
   ASSERT_TRUE(s.state_is_finite());
   EXPECT_GE(min_h, 0.0);
   EXPECT_LE(worst, 1e-12);
   EXPECT_GT(diagnostic(s, "centroid_x"), 0.077);  // it slides downslope
+  EXPECT_LE(max_speed, speed_bound);
 }
 
 TEST(SmpmFlumeLong, SlipWallsConstantK) {

@@ -3,9 +3,11 @@
 // (physics/depth-integrated.md sections 1-4): Sub_x x Sub_y rectangular subdomains with
 // (N+1)^2 tensor LGL nodes each, strong-form collocation with Rusanov face penalties
 // tau = (2/L)/w_0, exponential modal filter, mean-preserving positivity limiter, limited
-// Coulomb friction, SSP-RK(4,3) or SSP-RK3 time stepping, and velocities desingularised at
-// near-dry nodes (Kurganov & Petrova 2007; velocity.hpp).
+// Coulomb friction, SSP-RK(4,3) or SSP-RK3 time stepping, velocities desingularised at
+// near-dry nodes (Kurganov & Petrova 2007; velocity.hpp) and an optional shock filter
+// (shock_filter.hpp).
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -14,6 +16,7 @@
 #include "debris/shallow/earth_pressure.hpp"
 #include "debris/shallow/smpm/lgl.hpp"
 #include "debris/shallow/smpm/penalty.hpp"
+#include "debris/shallow/smpm/shock_filter.hpp"
 
 namespace debris::shallow::smpm {
 
@@ -33,6 +36,7 @@ class SpectralSolver final : public runtime::Simulation {
   std::vector<runtime::Field> fields() const override;
   bool state_is_finite() const override;
 
+  const Config& config() const { return config_; }
   int order() const { return order_; }
   int subdomains_x() const { return sub_x_; }
   int subdomains_y() const { return sub_y_; }
@@ -64,6 +68,8 @@ class SpectralSolver final : public runtime::Simulation {
   // Steps x subdomains whose positivity limiter met a negative GLL mean beyond round-off
   // (|hbar| > 1e-12 h_dry; section 4.4: "a bug to report"); such a subdomain is emptied.
   long negative_mean_count() const { return negative_means_; }
+  // Subdomains the shock filter touched in the last step (0 when it is off).
+  long shock_filtered_count() const { return shocked_count_; }
 
   // Benchmark and test hooks on the current state, each allocation-free: one evaluation of
   // L(q) (velocities, div, k, volume terms, sources, face penalties; the result in rate_*();
@@ -112,6 +118,7 @@ class SpectralSolver final : public runtime::Simulation {
   void limit_subdomain(Conserved& q, int e);
   void friction_subdomain(const Conserved& start, Conserved& q, int e, double delta_t);
   void filter_subdomain(Conserved& q, int e);
+  void shock_filter_subdomain(Conserved& q, int e);
   void dry_threshold(Conserved& q, int e);
   double euler_substep(Conserved& from, Conserved& to, Stage stage, double dt);
   void end_of_step();
@@ -139,14 +146,17 @@ class SpectralSolver final : public runtime::Simulation {
 
   // State and work arrays (sized once; advance() allocates nothing).
   Conserved state_, stage_a_, stage_b_, rate_, scratch_;
-  std::vector<double> u_, v_, k_;        // of the sub-step's starting state
-  std::vector<double> outflow_rate_;     // per subdomain, of the last L(q)
-  std::vector<unsigned char> negative_;  // per subdomain: limiter met a negative mean
+  std::vector<double> u_, v_, k_;              // of the sub-step's starting state
+  std::vector<double> outflow_rate_;           // per subdomain, of the last L(q)
+  std::vector<unsigned char> negative_;        // per subdomain: limiter met a negative mean
+  std::vector<unsigned char> shocked_;         // per subdomain: the shock filter fired this step
+  std::unique_ptr<ShockFilter> shock_filter_;  // null when off
 
   double time_ = 0;
   long steps_ = 0;
   double outflow_ = 0;
   long negative_means_ = 0;
+  long shocked_count_ = 0;
 };
 
 }  // namespace debris::shallow::smpm
