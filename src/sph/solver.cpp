@@ -131,13 +131,17 @@ void ParticleSolver::wrap_periodic() {
 }
 
 void ParticleSolver::remove_escaped() {
-  const Box& box = config_.domain;
+  // The grid spans the domain and every marker along closed axes: a particle beyond it has
+  // left through an open side or passed through all of a wall's marker layers. One that has
+  // only crossed a wall's surface is still among the markers, which push it back.
   bool any = false;
   for (std::size_t i = 0; i < fluid_.size(); ++i) {
     const double p[3] = {fluid_.x[i], fluid_.y[i], fluid_.z[i]};
     bool outside = false;
     for (int a = 0; a < 3; ++a) {
-      if (!config_.periodic[a] && !(p[a] >= box.lower[a] && p[a] <= box.upper[a])) outside = true;
+      if (!config_.periodic[a] && !(p[a] >= grid_.lower[a] && p[a] <= grid_.upper[a])) {
+        outside = true;
+      }
     }
     if (outside) {
       fluid_.flags[i] |= flag_remove;

@@ -52,6 +52,30 @@ TEST(SphSolver, FluidLeavingTheDomainIsRemovedAndCounted) {
   EXPECT_TRUE(s.state_is_finite());
 }
 
+TEST(SphSolver, FluidThatOnlyCrossesAWallSurfaceIsPushedBackNotRemoved) {
+  // A block at 1 % over rho_0 (about 1 kPa), no gravity, whose first layer lies 0.1 dx behind
+  // the surface of a wall of 3 marker layers at x = 0, the only wall (the example dam break's
+  // particles crossed by 0.1 dx): that layer is among the markers, not beyond them, so it is
+  // not removed, and the pressure pushes it back into the domain as the block expands.
+  Config c = open_box();
+  ParticleSet fluid;
+  std::uint32_t id = 0;
+  const TaitEquation eos(c.fluid.reference_density, c.fluid.sound_speed);
+  fill_block(fluid, {{0.0, 0.35, 0.35}, {0.3, 0.65, 0.65}}, c.spacing, eos, 0, false, 0, id);
+  for (double& x : fluid.x) x -= 0.6 * c.spacing;
+  for (double& rho : fluid.density) rho *= 1.01;
+  MarkerSet markers;
+  add_box_walls(markers, c.domain, {true, false, false, false, false, false}, c.spacing, 3);
+  ParticleSolver s(c, std::move(fluid), std::move(markers));
+  const std::size_t n = s.fluid().size();
+  while (s.time() < 0.2) s.advance(s.stable_time_step());
+  EXPECT_EQ(s.removed_count(), 0);
+  ASSERT_EQ(s.fluid().size(), n);
+  double least = 1;
+  for (double x : s.fluid().x) least = std::min(least, x);
+  EXPECT_GT(least, 0.0);  // back in the domain
+}
+
 TEST(SphSolver, MachNumberIsTheLargestSpeedOverC0) {
   const Config c = open_box();
   ParticleSolver s = block_solver(c);

@@ -47,8 +47,8 @@ struct Config {
   FluidMaterial fluid;
   Numerics numerics;
   std::array<double, 3> gravity{0.0, 0.0, -9.81};  // body force per unit mass, m/s^2
-  // The simulation box: fluid leaving it along a closed axis is removed and counted;
-  // periodic axes wrap.
+  // The simulation box: fluid leaving it along a closed axis (beyond the wall markers, where
+  // there are any) is removed and counted; periodic axes wrap.
   Box domain;
   std::array<bool, 3> periodic{};
 };

@@ -43,7 +43,8 @@ class ParticleSolver final : public runtime::Simulation {
   const GridGeometry& grid() const { return grid_; }
   const TaitEquation& equation_of_state() const { return eos_; }
   double smoothing_length() const { return h_; }
-  // Fluid that left the domain through a closed side (removed at the end of its step).
+  // Fluid that left along a closed axis: through an open side of the domain, or through every
+  // marker layer of a wall (removed at the end of its step).
   long removed_count() const { return removed_count_; }
   double removed_mass() const { return removed_mass_; }
   // Ordered interacting pairs of the last force evaluation, and evaluations so far.
