@@ -41,6 +41,18 @@ void write_snapshot(Simulation& simulation, io::ResultFile& result, RunObserver&
   observer.on_snapshot(report);
 }
 
+// Logs the simulation's warning when one appears (warned false -> true); a warning that
+// persists is not repeated, one that clears and comes back is.
+void report_warning(const Simulation& simulation, RunObserver& observer, bool& warned) {
+  const std::string warning = simulation.state_warning();
+  if (!warning.empty() && !warned) {
+    observer.on_log(LogLevel::warning, "t = " + std::to_string(simulation.time()) + " s, step " +
+                                           std::to_string(simulation.step_count()) + ": " +
+                                           warning);
+  }
+  warned = !warning.empty();
+}
+
 }  // namespace
 
 RunLoopOptions loop_options(const v1::Scenario& scenario) {
@@ -75,6 +87,7 @@ RunOutcome run_loop(Simulation& simulation, io::ResultFile& result, const RunLoo
   observer.on_progress(progress_of(simulation, options, start, 0.0));
   auto last_report = Clock::now();
   double dt = 0.0;
+  bool warned = false;
   for (const double t_output : schedule) {
     while (simulation.time() < t_output - tolerance) {
       if (stop.stop_requested()) {
@@ -98,11 +111,13 @@ RunOutcome run_loop(Simulation& simulation, io::ResultFile& result, const RunLoo
       if (std::chrono::duration<double>(Clock::now() - last_report).count() >=
           options.progress_interval_s) {
         observer.on_progress(progress_of(simulation, options, start, dt));
+        report_warning(simulation, observer, warned);
         last_report = Clock::now();
       }
     }
     write_snapshot(simulation, result, observer);
     observer.on_progress(progress_of(simulation, options, start, dt));
+    report_warning(simulation, observer, warned);
     last_report = Clock::now();
   }
   return RunOutcome::completed;

@@ -4,7 +4,9 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -176,7 +178,9 @@ void ParticleSolver::evaluate_forces() {
     extrapolate_to_markers(grid_, fluid_, fluid_cells_, markers_, config_.numerics.kernel, h_,
                            support + drift_, eos_, config_.gravity);
   }
+  const auto start = std::chrono::steady_clock::now();
   pairs_ = fluid_forces(grid_, fluid_, fluid_cells_, markers_, marker_cells_, force_parameters_);
+  force_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 double ParticleSolver::max_speed() const {
@@ -188,7 +192,7 @@ double ParticleSolver::max_speed() const {
   return std::sqrt(v2);
 }
 
-double ParticleSolver::stable_time_step() const {
+ParticleSolver::TimeStepLimits ParticleSolver::time_step_limits() const {
   // dt = min(cfl h/(c_max + U_max), 0.125 h^2/nu, 0.25 sqrt(h/|a|_max)), growing by at most
   // 1.1 per step (section 11).
   const long n = static_cast<long>(fluid_.size());
@@ -200,12 +204,16 @@ double ParticleSolver::stable_time_step() const {
     a2 = std::max(a2, squared_speed(fluid_.ax[i], fluid_.ay[i], fluid_.az[i]));
   }
   const Numerics& num = config_.numerics;
-  double dt = num.cfl * h_ / (c_max + std::sqrt(v2));
+  const double none = std::numeric_limits<double>::infinity();
   const double nu = force_parameters_.viscosity / config_.fluid.reference_density;
-  if (nu > 0) dt = std::min(dt, num.viscous_number * h_ * h_ / nu);
-  if (a2 > 0) dt = std::min(dt, num.force_number * std::sqrt(h_ / std::sqrt(a2)));
-  if (last_dt_ > 0) dt = std::min(dt, 1.1 * last_dt_);
-  return dt;
+  return {num.cfl * h_ / (c_max + std::sqrt(v2)), nu > 0 ? num.viscous_number * h_ * h_ / nu : none,
+          a2 > 0 ? num.force_number * std::sqrt(h_ / std::sqrt(a2)) : none,
+          last_dt_ > 0 ? 1.1 * last_dt_ : none};
+}
+
+double ParticleSolver::stable_time_step() const {
+  const TimeStepLimits l = time_step_limits();
+  return std::min({l.acoustic, l.viscous, l.force, l.growth});
 }
 
 void ParticleSolver::advance(double dt) {
@@ -269,24 +277,31 @@ void ParticleSolver::set_velocity(const std::vector<double>& vx, const std::vect
 runtime::Diagnostics ParticleSolver::diagnostics() const {
   const ParticleSet& f = fluid_;
   const double rho0 = eos_.reference_density();
-  double mass = 0, kinetic = 0, potential = 0, v2 = 0;
+  double mass = 0, kinetic = 0, potential = 0, v2 = 0, px = 0, py = 0, pz = 0;
   double rho_min = f.size() ? std::numeric_limits<double>::infinity() : rho0;
   double rho_max = f.size() ? 0.0 : rho0;
   const auto& g = config_.gravity;
   for (std::size_t i = 0; i < f.size(); ++i) {  // serial, fixed order
     const double s2 = squared_speed(f.vx[i], f.vy[i], f.vz[i]);
     mass += f.mass[i];
+    px += f.mass[i] * f.vx[i];
+    py += f.mass[i] * f.vy[i];
+    pz += f.mass[i] * f.vz[i];
     kinetic += 0.5 * f.mass[i] * s2;
     potential -= f.mass[i] * (g[0] * f.x[i] + g[1] * f.y[i] + g[2] * f.z[i]);  // -m g . x
     v2 = std::max(v2, s2);
     rho_min = std::min(rho_min, f.density[i]);
     rho_max = std::max(rho_max, f.density[i]);
   }
+  const TimeStepLimits limits = time_step_limits();
   return {{"mass", mass},
           {"fluid_particles", static_cast<double>(f.size())},
           {"wall_markers", static_cast<double>(markers_.size())},
           {"removed_particles", static_cast<double>(removed_count_)},
           {"removed_mass", removed_mass_},
+          {"momentum_x", px},
+          {"momentum_y", py},
+          {"momentum_z", pz},
           {"kinetic_energy", kinetic},
           {"potential_energy", potential},
           {"max_speed", std::sqrt(v2)},
@@ -295,7 +310,27 @@ runtime::Diagnostics ParticleSolver::diagnostics() const {
           {"min_density_ratio", rho_min / rho0},
           {"max_density_ratio", rho_max / rho0},
           {"dt", last_dt_},
-          {"neighbours_per_particle", f.size() ? static_cast<double>(pairs_) / f.size() : 0.0}};
+          // The next step's limits (section 11): the smallest binds; inf where none applies.
+          {"dt_acoustic", limits.acoustic},
+          {"dt_viscous", limits.viscous},
+          {"dt_force", limits.force},
+          {"neighbours_per_particle", f.size() ? static_cast<double>(pairs_) / f.size() : 0.0},
+          // Pairs with r < 2h per second of the last interaction loop (section 13).
+          {"pair_interactions_per_second",
+           force_seconds_ > 0 ? static_cast<double>(pairs_) / force_seconds_ : 0.0}};
+}
+
+std::string ParticleSolver::state_warning() const {
+  // Above max |v|/c_0 = 0.1 the density varies by more than about 1 %: the weakly
+  // compressible model no longer holds (section 4.2, 8).
+  const double mach = max_speed() / eos_.reference_sound_speed();
+  if (!(mach > 0.1)) return {};
+  char text[160];
+  std::snprintf(text, sizeof text,
+                "max |v|/c_0 = %.3f exceeds 0.1: density errors above 1%%; raise the sound speed "
+                "(particles.fluid.sound_speed or mach_number)",
+                mach);
+  return text;
 }
 
 io::Mesh ParticleSolver::mesh() const {

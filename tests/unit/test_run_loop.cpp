@@ -1,6 +1,12 @@
 // The run loop's output schedule: interval multiples, listed times and the end, merged.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <stop_token>
+#include <string>
+#include <vector>
+
+#include "debris/io/result_file.hpp"
 #include "debris/runtime/run_loop.hpp"
 
 using debris::runtime::output_schedule;
@@ -23,4 +29,68 @@ TEST(RunLoop, ScheduleMergesRoundOffDuplicates) {
   const auto t = output_schedule(RunLoopOptions{1.5, 0.05, {}});
   EXPECT_EQ(t.size(), 30u);
   EXPECT_EQ(t.back(), 1.5);
+}
+
+namespace {
+
+// One cell, one value; steps of 0.01 s; a warning while 0.2 <= t < 0.4 and again from 0.7.
+class WarningSimulation final : public debris::runtime::Simulation {
+ public:
+  std::string summary() const override { return "test: one cell"; }
+  double time() const override { return time_; }
+  long step_count() const override { return steps_; }
+  double stable_time_step() const override { return 0.01; }
+  void advance(double dt) override {
+    time_ += dt;
+    ++steps_;
+  }
+  debris::runtime::Diagnostics diagnostics() const override { return {{"mass", 1.0}}; }
+  debris::io::Mesh mesh() const override {
+    debris::io::Mesh m;
+    m.nodes = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+    m.quads = {0, 1, 2, 3};
+    m.field_shape = {1, 1};
+    m.x = {0.5};
+    m.y = {0.5};
+    return m;
+  }
+  std::vector<debris::runtime::Field> fields() const override { return {{"h", "m", {1.0}}}; }
+  bool state_is_finite() const override { return true; }
+  std::string state_warning() const override {
+    return (time_ >= 0.2 - 1e-9 && time_ < 0.4 - 1e-9) || time_ >= 0.7 - 1e-9 ? "too fast" : "";
+  }
+
+ private:
+  double time_ = 0;
+  long steps_ = 0;
+};
+
+class Logs final : public debris::runtime::RunObserver {
+ public:
+  void on_log(debris::runtime::LogLevel level, const std::string& text) override {
+    if (level == debris::runtime::LogLevel::warning) warnings.push_back(text);
+  }
+  std::vector<std::string> warnings;
+};
+
+}  // namespace
+
+TEST(RunLoop, AWarningIsLoggedWhenItAppearsNotAtEveryReport) {
+  const auto path = std::filesystem::temp_directory_path() / "debris_run_loop_warning.h5";
+  WarningSimulation simulation;
+  Logs logs;
+  {
+    debris::io::ResultFile result(path, {"test", simulation.summary(), "{}"});
+    // Reports at every output time (0.1 s apart) and none in between (1e9 s wall interval).
+    RunLoopOptions options{1.0, 0.1, {}};
+    options.progress_interval_s = 1e9;
+    debris::runtime::run_loop(simulation, result, options, logs, std::stop_token{});
+  }
+  std::filesystem::remove(path);
+  std::filesystem::remove(std::filesystem::path(path).replace_extension(".xdmf"));
+  // Seen at t = 0.2 and 0.3 (logged once), cleared at 0.4, back from 0.7 (logged once more).
+  ASSERT_EQ(logs.warnings.size(), 2u);
+  EXPECT_NE(logs.warnings[0].find("too fast"), std::string::npos) << logs.warnings[0];
+  EXPECT_NE(logs.warnings[0].find("t = 0.2"), std::string::npos) << logs.warnings[0];
+  EXPECT_NE(logs.warnings[1].find("t = 0.7"), std::string::npos) << logs.warnings[1];
 }

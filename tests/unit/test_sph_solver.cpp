@@ -87,6 +87,41 @@ TEST(SphSolver, MachNumberIsTheLargestSpeedOverC0) {
   EXPECT_DOUBLE_EQ(d.at("max_speed"), 1.5);
   EXPECT_DOUBLE_EQ(d.at("max_mach"), 1.5 / c.fluid.sound_speed);
   EXPECT_DOUBLE_EQ(d.at("max_density_ratio"), 1.0);  // at rest at rho_0
+  // 0.15 > 0.1: the run loop's warning (section 8), naming the figure and the remedy.
+  const std::string warning = s.state_warning();
+  EXPECT_NE(warning.find("0.150 exceeds 0.1"), std::string::npos) << warning;
+  EXPECT_NE(warning.find("sound_speed"), std::string::npos) << warning;
+  vx[3] = 0.9;  // Mach 0.09
+  s.set_velocity(vx, std::vector<double>(n, 0.0), std::vector<double>(n, 0.0));
+  EXPECT_EQ(s.state_warning(), "");
+}
+
+TEST(SphSolver, FreeBlockKeepsItsMomentumAndReportsTheBindingStep) {
+  // No walls, no gravity: pressure and artificial viscosity act in equal and opposite pairs,
+  // so the total momentum keeps its initial value to round-off (section 4.3).
+  Config c = open_box();
+  c.fluid.viscosity = 0.05;  // Morris viscosity too, and a viscous limit to report
+  ParticleSolver s = block_solver(c);
+  const std::size_t n = s.fluid().size();
+  std::vector<double> vx(n), vy(n), vz(n);
+  for (std::size_t i = 0; i < n; ++i) {  // a shear and a squeeze: every pair term is active
+    vx[i] = 0.2 + 0.3 * (s.fluid().z[i] - 0.5);
+    vy[i] = -0.1 * (s.fluid().x[i] - 0.5);
+    vz[i] = 0.05 * std::sin(40.0 * s.fluid().y[i]);
+  }
+  s.set_velocity(vx, vy, vz);
+  const auto d0 = diagnostics(s);
+  const double scale = d0.at("mass") * 0.3;
+  for (int k = 0; k < 200; ++k) s.advance(s.stable_time_step());
+  const auto d = diagnostics(s);
+  EXPECT_NEAR(d.at("momentum_x"), d0.at("momentum_x"), 1e-12 * scale);
+  EXPECT_NEAR(d.at("momentum_y"), d0.at("momentum_y"), 1e-12 * scale);
+  EXPECT_NEAR(d.at("momentum_z"), d0.at("momentum_z"), 1e-12 * scale);
+  EXPECT_GT(std::abs(d0.at("momentum_x")), 0.1 * scale);  // a real momentum was carried
+  // The next step is the smallest limit (or the growth cap, 1.1 times the last step).
+  const double limit = std::min({d.at("dt_acoustic"), d.at("dt_viscous"), d.at("dt_force")});
+  EXPECT_EQ(s.stable_time_step(), std::min(limit, 1.1 * d.at("dt")));
+  EXPECT_GT(d.at("pair_interactions_per_second"), 0.0);
 }
 
 TEST(SphSolver, ABrokenStateNamesItsParticle) {

@@ -34,6 +34,10 @@ class Simulation {
   // What is wrong when state_is_finite() is false, naming the value (e.g. "particle 17 at
   // (0.1, 0, 0.2) m: density -3 kg/m^3"); empty when the solver has nothing to add.
   virtual std::string state_problem() const { return {}; }
+  // A condition the run may go on with but its user should know of (e.g. "max |v|/c_0 =
+  // 0.13 exceeds 0.1: ..."); empty when there is none. The run loop logs it as a warning
+  // when it appears, and again only after it has cleared.
+  virtual std::string state_warning() const { return {}; }
 };
 
 }  // namespace debris::runtime

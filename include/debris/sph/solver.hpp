@@ -37,6 +37,7 @@ class ParticleSolver final : public runtime::Simulation {
   bool state_is_finite() const override;
   // The first such particle: its id, position and the offending value.
   std::string state_problem() const override;
+  std::string state_warning() const override;
 
   const ParticleSet& fluid() const { return fluid_; }
   const MarkerSet& markers() const { return markers_; }
@@ -59,6 +60,10 @@ class ParticleSolver final : public runtime::Simulation {
   void evaluate_forces();
 
  private:
+  struct TimeStepLimits {
+    double acoustic, viscous, force, growth;  // s; infinite where the limit does not apply
+  };
+  TimeStepLimits time_step_limits() const;
   void sort_particles();
   void wrap_periodic();
   void remove_escaped();
@@ -76,6 +81,7 @@ class ParticleSolver final : public runtime::Simulation {
 
   double time_ = 0, last_dt_ = 0, drift_ = 0;
   long steps_ = 0, pairs_ = 0, sorts_ = 0;
+  double force_seconds_ = 0;  // wall time of the last interaction loop
   long removed_count_ = 0;
   double removed_mass_ = 0;
 };

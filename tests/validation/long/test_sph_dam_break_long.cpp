@@ -15,16 +15,32 @@ using namespace debris::sph;
 
 constexpr double kG = 9.81;
 
+// Lattice neighbours (r < 2h) of a particle in the bottom layer of a film `layers` thick:
+// in 3D on a cubic lattice, in 2D on a square one.
+int film_neighbours(double h_over_dx, int layers, bool three_d) {
+  const double r2 = 4 * h_over_dx * h_over_dx;
+  const int reach = static_cast<int>(2 * h_over_dx) + 1;
+  int n = 0;
+  for (int i = -reach; i <= reach; ++i) {
+    for (int j = three_d ? -reach : 0; j <= (three_d ? reach : 0); ++j) {
+      for (int k = 0; k < layers; ++k) {
+        if ((i != 0 || j != 0 || k != 0) && i * i + j * j + k * k < r2) ++n;
+      }
+    }
+  }
+  return n;
+}
+
 // Front: the largest x among fluid particles within 2 dx of the bed that are not spray, plus
 // dx/2, the extent of a particle (at T = 0 the water face is at x = L, the last centre at
 // L - dx/2).
-// Section 12.4 counts >= 10 neighbours, half the interior count of a 2D calculation; in 3D a
-// single sheet of particles already has ~20, so the 3D criterion is half the interior count,
-// (1/2)(4/3) pi (2h/dx)^3 = 37 at h/dx = 1.3.
+// Section 12.4 counts >= 10 neighbours in 2D: at h/dx = 1.3 a film 2 layers thick has 9,
+// one 3 layers thick 12, so the rule keeps films of at least 3 layers. The 3D rule that keeps
+// the same films: more neighbours than a 2-layer film has (41 at h/dx = 1.3; 3 layers: 50).
 double dam_break_front(const ParticleSolver& s, double dx) {
   const ParticleSet& f = s.fluid();
   const double h = s.smoothing_length(), support2 = 4 * h * h;
-  const int bulk = static_cast<int>(0.5 * 4.0 / 3.0 * M_PI * std::pow(2 * h / dx, 3));
+  const int bulk = film_neighbours(h / dx, 2, true) + 1;
   const double period = s.grid().upper[1] - s.grid().lower[1];
   double front = 0;
   for (std::size_t i = 0; i < f.size(); ++i) {
@@ -60,6 +76,10 @@ TEST(SphDamBreakLong, FrontFollowsKoshizukaOka) {
   add_box_walls(markers, c.domain, {true, true, false, false, true, false}, dx, 3);
   ParticleSolver s(c, std::move(fluid), std::move(markers));
   std::printf("dam break: %s\n", s.summary().c_str());
+  // The 3D front rule keeps the films the 2D rule of section 12.4 keeps (>= 3 layers).
+  const double h_over_dx = s.smoothing_length() / dx;
+  ASSERT_LT(film_neighbours(h_over_dx, 2, false), 10);
+  ASSERT_GE(film_neighbours(h_over_dx, 3, false), 10);
   // Experiment (section 12.4): Z = x_front / L at T = t sqrt(2 g / L).
   const double T[] = {0.381, 0.769, 1.153, 1.537, 1.935, 2.323, 2.719, 3.096};
   const double Z[] = {1.111, 1.252, 1.505, 1.892, 2.241, 2.615, 3.003, 3.624};
