@@ -1,0 +1,69 @@
+// DEM spheres and their time integration (physics/sph-dem.md sections 9.1, 9.4).
+#include "debris/dem/bodies.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace debris::dem {
+
+std::size_t SphereSet::add(const Vec3& centre, double r, double density, bool is_fixed) {
+  if (!(r > 0) || !std::isfinite(r)) throw std::invalid_argument("sphere radius must be > 0");
+  if (!(density > 0) || !std::isfinite(density)) {
+    throw std::invalid_argument("sphere density must be > 0");
+  }
+  const double m = density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  position.push_back(centre);
+  velocity.push_back({});
+  angular_velocity.push_back({});
+  force.push_back({});
+  torque.push_back({});
+  orientation.push_back({1, 0, 0, 0});
+  radius.push_back(r);
+  mass.push_back(m);
+  inertia.push_back(0.4 * m * r * r);  // I = (2/5) M R^2 (section 9.1)
+  fixed.push_back(is_fixed ? 1 : 0);
+  return size() - 1;
+}
+
+void SphereSet::reset_loads(const Vec3& gravity) {
+  for (std::size_t i = 0; i < size(); ++i) {
+    force[i] = fixed[i] ? Vec3{} : mass[i] * gravity;
+    torque[i] = {};
+  }
+}
+
+Quaternion rotate(const Quaternion& q, const Vec3& w, double dt) {
+  const double speed = norm(w);
+  if (!(speed > 0)) return q;
+  const double half = 0.5 * speed * dt, s = std::sin(half) / speed;
+  const Quaternion r{std::cos(half), s * w[0], s * w[1], s * w[2]};
+  // q (x) r, Hamilton product
+  Quaternion p{q[0] * r[0] - q[1] * r[1] - q[2] * r[2] - q[3] * r[3],
+               q[0] * r[1] + q[1] * r[0] + q[2] * r[3] - q[3] * r[2],
+               q[0] * r[2] - q[1] * r[3] + q[2] * r[0] + q[3] * r[1],
+               q[0] * r[3] + q[1] * r[2] - q[2] * r[1] + q[3] * r[0]};
+  const double length = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3]);
+  for (double& c : p) c /= length;
+  return p;
+}
+
+void first_half_step(SphereSet& s, double dt) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s.fixed[i]) continue;
+    s.velocity[i] += (0.5 * dt / s.mass[i]) * s.force[i];
+    s.angular_velocity[i] += (0.5 * dt / s.inertia[i]) * s.torque[i];
+    s.position[i] += dt * s.velocity[i];
+    s.orientation[i] = rotate(s.orientation[i], s.angular_velocity[i], dt);
+  }
+}
+
+void second_half_step(SphereSet& s, double dt) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s.fixed[i]) continue;
+    s.velocity[i] += (0.5 * dt / s.mass[i]) * s.force[i];
+    s.angular_velocity[i] += (0.5 * dt / s.inertia[i]) * s.torque[i];
+  }
+}
+
+}  // namespace debris::dem

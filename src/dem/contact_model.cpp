@@ -1,0 +1,81 @@
+// The default DEM contact model (physics/sph-dem.md section 9.2).
+#include "debris/dem/contact_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace debris::dem {
+namespace {
+
+// xi without its normal part, rescaled to its old length: the spring follows the rotating
+// tangent plane (section 9.2).
+Vec3 onto_tangent_plane(const Vec3& spring, const Vec3& normal) {
+  const double length = norm(spring);
+  const Vec3 projected = spring - dot(spring, normal) * normal;
+  const double projected_length = norm(projected);
+  return projected_length > 0 ? (length / projected_length) * projected : Vec3{};
+}
+
+// F = -K xi, and xi scaled back so that |F| <= limit.
+Vec3 capped_spring_force(double stiffness, double limit, Vec3& spring) {
+  Vec3 force = -stiffness * spring;
+  const double magnitude = norm(force);
+  if (magnitude > limit) {
+    spring = (limit / magnitude) * spring;
+    force = -stiffness * spring;
+  }
+  return force;
+}
+
+}  // namespace
+
+double harmonic_pair(double a, double b) { return a > 0 && b > 0 ? 2 * a * b / (a + b) : 0.0; }
+
+double normal_damping_from_restitution(double normal_stiffness, double effective_mass,
+                                       double restitution) {
+  const double log_e = std::log(restitution);
+  // G_n = 2 |ln e| sqrt(K_n m_e) / sqrt(pi^2 + ln^2 e) (section 9.2)
+  return 2 * std::abs(log_e) * std::sqrt(normal_stiffness * effective_mass) /
+         std::sqrt(std::numbers::pi * std::numbers::pi + log_e * log_e);
+}
+
+double normal_force(const PairConstants& c, double overlap, double normal_velocity) {
+  // F_n = max(0, K_n delta - G_n v_rel . n) (section 9.2); v_n < 0 while approaching.
+  return std::max(0.0, c.normal_stiffness * overlap - c.normal_damping * normal_velocity);
+}
+
+Vec3 tangential_force(const PairConstants& c, const Vec3& normal, const Vec3& tangential_velocity,
+                      double normal_force, double dt, Vec3& spring) {
+  spring = onto_tangent_plane(spring, normal) + dt * tangential_velocity;  // xi += v_t dt
+  return capped_spring_force(c.tangential_stiffness, c.friction * normal_force, spring);
+}
+
+Vec3 rolling_moment(const PairConstants& c, const ContactGeometry& g, const BodyMotion& b1,
+                    const BodyMotion& b2, double normal_force, double dt, Vec3& spring) {
+  if (c.rolling_stiffness <= 0) return {};
+  // v_roll = R* (w_1 - w_2) x n (section 9.2)
+  const Vec3 v_roll =
+      g.effective_radius * cross(b1.angular_velocity - b2.angular_velocity, g.normal);
+  spring = onto_tangent_plane(spring, g.normal) + dt * v_roll;
+  const Vec3 f_roll = capped_spring_force(c.rolling_stiffness,
+                                          c.rolling_friction * c.friction * normal_force, spring);
+  return g.effective_radius * cross(g.normal, f_roll);  // M_1 = R* n x F_r
+}
+
+ContactResult contact_force(const PairConstants& c, const ContactGeometry& g, const BodyMotion& b1,
+                            const BodyMotion& b2, double dt, ContactHistory& history) {
+  // v_rel = (v_1 + w_1 x r_1c) - (v_2 + w_2 x r_2c), v_t = v_rel - (v_rel . n) n (section 9.2)
+  const Vec3 v_rel = (b1.velocity + cross(b1.angular_velocity, g.arm_1)) -
+                     (b2.velocity + cross(b2.angular_velocity, g.arm_2));
+  const double v_n = dot(v_rel, g.normal);
+  const Vec3 v_t = v_rel - v_n * g.normal;
+  const double f_n = normal_force(c, g.overlap, v_n);
+  const Vec3 f_t = tangential_force(c, g.normal, v_t, f_n, dt, history.tangential);
+  const Vec3 m_roll = rolling_moment(c, g, b1, b2, f_n, dt, history.rolling);
+  const Vec3 force = f_n * g.normal + f_t;
+  // T_1 = r_1c x F_1 + M_1, T_2 = r_2c x F_2 + M_2 with F_2 = -F_1, M_2 = -M_1
+  return {force, cross(g.arm_1, force) + m_roll, cross(g.arm_2, -force) - m_roll};
+}
+
+}  // namespace debris::dem

@@ -1,0 +1,189 @@
+// DEM spheres and the default contact (physics/sph-dem.md sections 9.1-9.4): restitution from
+// the damping, conservation in collisions, and the sliding-to-rolling transition of a sphere.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "debris/dem/bodies.hpp"
+#include "debris/dem/contact_geometry.hpp"
+#include "debris/dem/contact_model.hpp"
+
+namespace {
+using namespace debris::dem;
+
+constexpr double kRadius = 0.1, kDensity = 2650;
+
+// K_n for a peak overlap of 1 % of R* at the impact speed (section 9.2), G_n from e.
+PairConstants pair_constants(double effective_mass, double impact_speed, double restitution,
+                             double effective_radius) {
+  PairConstants c;
+  c.normal_stiffness = effective_mass * std::pow(impact_speed / (0.01 * effective_radius), 2);
+  c.normal_damping =
+      normal_damping_from_restitution(c.normal_stiffness, effective_mass, restitution);
+  c.tangential_stiffness = 0.5 * c.normal_stiffness;
+  c.friction = 0.4;
+  return c;
+}
+
+// One velocity-Verlet step of two free spheres that may touch; history kept in `h`.
+void step_pair(SphereSet& s, const PairConstants& c, double dt, ContactHistory& h) {
+  first_half_step(s, dt);
+  s.reset_loads({0, 0, 0});
+  if (const auto g = sphere_sphere(s.position[0], s.radius[0], s.position[1], s.radius[1])) {
+    const ContactResult r = contact_force(c, *g, {s.velocity[0], s.angular_velocity[0]},
+                                          {s.velocity[1], s.angular_velocity[1]}, dt, h);
+    s.force[0] += r.force;
+    s.force[1] -= r.force;
+    s.torque[0] += r.torque_1;
+    s.torque[1] += r.torque_2;
+  } else {
+    h = {};
+  }
+  second_half_step(s, dt);
+}
+
+// The restitution of the linear spring-dashpot with the no-attraction cap F_n >= 0: the
+// contact ends when K x + G x' = 0 (x the overlap, x(t) = (v/w) e^(-gamma t) sin(w t),
+// gamma = G/(2 m_e), w = sqrt(K/m_e - gamma^2)), before the overlap closes, so the outgoing
+// speed exceeds e v (Schwager & Poeschel 2007, Phys. Rev. E 75:051304). Found by bisection.
+double capped_restitution(double k, double g, double m_e) {
+  const double gamma = g / (2 * m_e), w = std::sqrt(k / m_e - gamma * gamma);
+  const auto x = [&](double t) { return std::exp(-gamma * t) * std::sin(w * t) / w; };
+  const auto v = [&](double t) {
+    return std::exp(-gamma * t) * (std::cos(w * t) - gamma / w * std::sin(w * t));
+  };
+  double lo = 0.5 * M_PI / w, hi = M_PI / w;  // the force changes sign in between
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (k * x(mid) + g * v(mid) > 0 ? lo : hi) = mid;
+  }
+  return -v(lo);
+}
+
+TEST(DemContact, DampingGivesTheRestitutionCoefficientAndMomentumIsExact) {
+  for (double e : {0.2, 0.5, 0.9, 1.0}) {
+    SphereSet s;
+    s.add({-kRadius - 1e-3, 0, 0}, kRadius, kDensity);
+    s.add({kRadius + 1e-3, 0, 0}, kRadius, kDensity);
+    s.velocity[0] = {0.5, 0, 0};
+    s.velocity[1] = {-0.5, 0, 0};
+    const double m_e = 0.5 * s.mass[0];
+    const PairConstants c = pair_constants(m_e, 1.0, e, 0.5 * kRadius);
+    const double dt = 0.1 * std::sqrt(s.mass[0] / c.normal_stiffness);  // section 9.4
+    const double p0 = s.mass[0] * s.velocity[0][0] + s.mass[1] * s.velocity[1][0];
+    const double ke0 = 0.5 * s.mass[0] * (0.25 + 0.25);
+    ContactHistory h;
+    bool touched = false;
+    for (int k = 0; k < 100000; ++k) {
+      step_pair(s, c, dt, h);
+      const bool touching =
+          sphere_sphere(s.position[0], kRadius, s.position[1], kRadius).has_value();
+      touched = touched || touching;
+      if (touched && !touching) break;
+    }
+    const double measured = (s.velocity[1][0] - s.velocity[0][0]) / 1.0;
+    const double p = s.mass[0] * s.velocity[0][0] + s.mass[1] * s.velocity[1][0];
+    const double ke =
+        0.5 * s.mass[0] * (std::pow(s.velocity[0][0], 2) + std::pow(s.velocity[1][0], 2));
+    std::printf("DEM head-on, e = %.2f: measured %.5f, kinetic energy ratio %.6f\n", e, measured,
+                ke / ke0);
+    const double expected = capped_restitution(c.normal_stiffness, c.normal_damping, m_e);
+    std::printf("  closed form with the cap %.5f\n", expected);
+    EXPECT_NEAR(measured, expected, 0.01 * expected);  // ~22 Verlet steps per contact
+    if (e > 0.85) {
+      EXPECT_NEAR(measured, e, 0.01 * e);  // the cap matters little near 1
+    }
+    EXPECT_NEAR(p, p0, 1e-15 * s.mass[0]);  // F_2 = -F_1 to the bit
+    // The centre of mass is at rest: all the energy is relative, and scales with e^2.
+    EXPECT_NEAR(ke / ke0, measured * measured, 1e-12);
+  }
+}
+
+TEST(DemContact, ObliqueFrictionalCollisionKeepsLinearAndAngularMomentum) {
+  SphereSet s;
+  s.add({-0.25, 0.05, 0}, kRadius, kDensity);
+  s.add({0.25, -0.05, 0.02}, 0.7 * kRadius, kDensity);
+  s.velocity[0] = {1.0, 0, 0};
+  s.velocity[1] = {-0.5, 0.1, 0};
+  s.angular_velocity[0] = {0, 0, 20};
+  s.angular_velocity[1] = {5, 0, -10};
+  const double m_e = s.mass[0] * s.mass[1] / (s.mass[0] + s.mass[1]);
+  PairConstants c = pair_constants(m_e, 1.5, 0.5, 0.7 * kRadius / 1.7);
+  c.rolling_stiffness = 0.12 * c.tangential_stiffness;  // section 9.2 default ratio
+  const double dt = 0.1 * std::sqrt(s.mass[1] / c.normal_stiffness);
+  const auto momenta = [&](Vec3& p, Vec3& l) {
+    p = {};
+    l = {};
+    for (std::size_t i = 0; i < 2; ++i) {
+      p += s.mass[i] * s.velocity[i];
+      l += s.mass[i] * cross(s.position[i], s.velocity[i]) + s.inertia[i] * s.angular_velocity[i];
+    }
+  };
+  Vec3 p0, l0, p, l;
+  momenta(p0, l0);
+  ContactHistory h;
+  int contact_steps = 0;
+  for (int k = 0; k < 20000; ++k) {
+    step_pair(s, c, dt, h);
+    contact_steps +=
+        sphere_sphere(s.position[0], s.radius[0], s.position[1], s.radius[1]).has_value();
+  }
+  momenta(p, l);
+  EXPECT_GT(contact_steps, 10);  // they did collide, with friction and rolling resistance
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(p[a], p0[a], 1e-13 * norm(p0) + 1e-15);
+    EXPECT_NEAR(l[a], l0[a], 1e-12 * norm(l0));  // all loads act at the one contact point
+  }
+}
+
+TEST(DemContact, SlidingSphereRollsAtFiveSeventhsOfItsSpeed) {
+  // A sphere launched sliding at v_0 without spin on a plane: Coulomb friction mu m g slows it
+  // and spins it up until v = (5/7) v_0 at t = 2 v_0 / (7 mu g), then it rolls (I = 2/5 M R^2).
+  SphereSet s;
+  const double g = 9.81, v0 = 1.0;
+  s.add({0, 0, kRadius}, kRadius, kDensity);
+  PairConstants c = pair_constants(s.mass[0], 1.0, 0.2, kRadius);
+  c.friction = 0.3;
+  s.position[0][2] = kRadius - s.mass[0] * g / c.normal_stiffness;  // resting overlap
+  s.velocity[0] = {v0, 0, 0};
+  const double dt = 0.1 * std::sqrt(s.mass[0] / c.normal_stiffness);
+  const double t_roll = 2 * v0 / (7 * c.friction * g);
+  ContactHistory h;
+  double t = 0, t_rolling = -1;
+  s.reset_loads({0, 0, -g});
+  while (t < 2 * t_roll) {
+    first_half_step(s, dt);
+    s.reset_loads({0, 0, -g});
+    if (const auto geom = sphere_plane(s.position[0], kRadius, {0, 0, 0}, {0, 0, 1})) {
+      const ContactResult r =
+          contact_force(c, *geom, {s.velocity[0], s.angular_velocity[0]}, {}, dt, h);
+      s.force[0] += r.force;
+      s.torque[0] += r.torque_1;
+    }
+    second_half_step(s, dt);
+    t += dt;
+    // Rolling: the contact point's slip v - w x (R e_z) below 1 % of v_0.
+    const double slip = s.velocity[0][0] - s.angular_velocity[0][1] * kRadius;
+    if (t_rolling < 0 && std::abs(slip) < 0.01 * v0) t_rolling = t;
+  }
+  std::printf("DEM sliding sphere: v = %.5f (5/7 = %.5f), rolling from t = %.4f s (%.4f)\n",
+              s.velocity[0][0], 5.0 / 7.0, t_rolling, t_roll);
+  EXPECT_NEAR(s.velocity[0][0], 5.0 / 7.0 * v0, 0.01 * v0);
+  EXPECT_NEAR(t_rolling, t_roll, 0.05 * t_roll);
+}
+
+TEST(DemContact, NoContactNoForceAndTheNormalForceNeverAttracts) {
+  EXPECT_FALSE(sphere_sphere({0, 0, 0}, 0.1, {0.2, 0, 0}, 0.1).has_value());  // just touching
+  EXPECT_FALSE(sphere_plane({0, 0, 0.1}, 0.1, {0, 0, 0}, {0, 0, 1}).has_value());
+  PairConstants c;
+  c.normal_stiffness = 1e5;
+  c.normal_damping = 1e3;
+  EXPECT_EQ(normal_force(c, 1e-4, 1.0), 0.0);  // separating fast: the dashpot would pull
+  EXPECT_DOUBLE_EQ(normal_force(c, 1e-4, -0.01), 10.0 + 10.0);
+  EXPECT_EQ(normal_damping_from_restitution(1e5, 1.0, 1.0), 0.0);
+  EXPECT_DOUBLE_EQ(harmonic_pair(2.0, 2.0), 2.0);
+  EXPECT_EQ(harmonic_pair(0.0, 2.0), 0.0);
+}
+
+}  // namespace
