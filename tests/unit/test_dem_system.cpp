@@ -1,0 +1,82 @@
+// The DEM system: spheres dropped into a box of plane walls settle into a pile at rest, with
+// no energy gained on the way (physics/sph-dem.md sections 9.2-9.4; issue 5's DEM checks).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "debris/dem/system.hpp"
+
+namespace {
+using namespace debris::dem;
+
+constexpr double kRadius = 0.05, kDensity = 2650, kBox = 0.4;
+
+DemSystem box_of_spheres(int per_side) {
+  SphereSet s;
+  for (int k = 0; k < per_side; ++k) {
+    for (int j = 0; j < per_side; ++j) {
+      for (int i = 0; i < per_side; ++i) {
+        // A lattice of 0.12 m with a fixed, deterministic jitter so that the pile is not a stack.
+        const double jx = 0.01 * std::sin(1.3 * (i + 2 * j + 3 * k));
+        const double jy = 0.01 * std::cos(0.7 * (3 * i + j + 2 * k));
+        s.add({0.08 + 0.12 * i + jx, 0.08 + 0.12 * j + jy, 0.1 + 0.12 * k}, kRadius, kDensity);
+      }
+    }
+  }
+  DemConfig c;
+  const double m = s.mass[0], impact = std::sqrt(2 * 9.81 * 0.5);
+  c.normal_stiffness = 0.5 * m * std::pow(impact / (0.01 * 0.5 * kRadius), 2);  // section 9.2
+  c.restitution = 0.5;
+  c.friction = 0.4;
+  const std::vector<PlaneWall> walls = {{{0, 0, 0}, {0, 0, 1}},
+                                        {{0, 0, 0}, {1, 0, 0}},
+                                        {{kBox, 0, 0}, {-1, 0, 0}},
+                                        {{0, 0, 0}, {0, 1, 0}},
+                                        {{0, kBox, 0}, {0, -1, 0}}};
+  return DemSystem(c, std::move(s), walls);
+}
+
+TEST(DemSystem, APileComesToRestWithNoEnergyGain) {
+  DemSystem d = box_of_spheres(3);
+  const double dt = d.stable_time_step();
+  const double e0 = d.kinetic_energy() + d.potential_energy() + d.elastic_energy();
+  const double scale = d.potential_energy();  // m g z summed: the energy that can be released
+  double worst_gain = 0;
+  double previous = e0;
+  long steps = 0;
+  while (d.time() < 1.5) {
+    d.advance(dt);
+    ++steps;
+    const double e = d.kinetic_energy() + d.potential_energy() + d.elastic_energy();
+    worst_gain = std::max(worst_gain, e - previous);
+    previous = e;
+  }
+  double lowest = 1;
+  for (std::size_t i = 0; i < d.spheres().size(); ++i) {
+    lowest = std::min(lowest, d.spheres().position[i][2] - kRadius);
+  }
+  std::printf(
+      "DEM pile: %zu spheres, %ld steps of %.2e s, %ld contacts, kinetic %.2e J, energy "
+      "%.4f -> %.4f J, largest one-step gain %.2e J\n",
+      d.spheres().size(), steps, dt, d.contact_count(), d.kinetic_energy(), e0, previous,
+      worst_gain);
+  EXPECT_LT(d.kinetic_energy(), 1e-6 * scale);  // at rest
+  EXPECT_LT(previous, e0 - 0.1 * scale);        // it fell and dissipated
+  EXPECT_LE(worst_gain, 1e-6 * scale);          // no step creates energy beyond round-off
+  EXPECT_GT(lowest, -0.02 * kRadius);           // overlaps of about 1 % of R at most
+  EXPECT_GE(d.contact_count(), static_cast<long>(d.spheres().size()));  // a connected pile
+}
+
+TEST(DemSystem, RejectsAbsurdParameters) {
+  DemConfig c;
+  EXPECT_THROW(DemSystem(c, SphereSet{}, {}), std::invalid_argument);  // no stiffness
+  c.normal_stiffness = 1e6;
+  c.restitution = 0;
+  EXPECT_THROW(DemSystem(c, SphereSet{}, {}), std::invalid_argument);
+  SphereSet s;
+  EXPECT_THROW(s.add({0, 0, 0}, -1, 1000), std::invalid_argument);
+  EXPECT_THROW(s.add({0, 0, 0}, 0.1, std::nan("")), std::invalid_argument);
+}
+
+}  // namespace
