@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <stdexcept>
 
@@ -39,6 +40,21 @@ void write_snapshot(Simulation& simulation, io::ResultFile& result, RunObserver&
   SnapshotReport report{result.snapshot_count() - 1, simulation.time(), {}};
   for (const auto& f : fields) report.fields.push_back(f.name);
   observer.on_snapshot(report);
+}
+
+// After the first step: a warning when the run would need more than 1e7 steps at that step's
+// size (a stiff limit, e.g. a regularised earth pressure's viscous one), so that its user can
+// cancel and change the scenario instead of waiting.
+void report_step_count(const Simulation& simulation, const RunLoopOptions& options, double dt,
+                       RunObserver& observer) {
+  constexpr double kManySteps = 1e7;
+  const double remaining = (options.end_time - simulation.time()) / dt;
+  if (!(remaining > kManySteps)) return;
+  char text[200];
+  std::snprintf(text, sizeof text,
+                "at the first step's dt = %.3g s this run needs about %.2g steps to t = %g s", dt,
+                remaining, options.end_time);
+  observer.on_log(LogLevel::warning, text);
 }
 
 // Logs the simulation's warning when one appears (warned false -> true); a warning that
@@ -87,7 +103,7 @@ RunOutcome run_loop(Simulation& simulation, io::ResultFile& result, const RunLoo
   observer.on_progress(progress_of(simulation, options, start, 0.0));
   auto last_report = Clock::now();
   double dt = 0.0;
-  bool warned = false;
+  bool warned = false, first_step = true;
   for (const double t_output : schedule) {
     while (simulation.time() < t_output - tolerance) {
       if (stop.stop_requested()) {
@@ -101,6 +117,8 @@ RunOutcome run_loop(Simulation& simulation, io::ResultFile& result, const RunLoo
                                  std::to_string(simulation.step_count()) + " is not positive");
       dt = std::min(dt, t_output - simulation.time());
       simulation.advance(dt);
+      if (first_step) report_step_count(simulation, options, dt, observer);
+      first_step = false;
       if (!simulation.state_is_finite()) {
         const std::string problem = simulation.state_problem();
         throw std::runtime_error("the state became non-finite at step " +

@@ -36,10 +36,11 @@ namespace {
 // One cell, one value; steps of 0.01 s; a warning while 0.2 <= t < 0.4 and again from 0.7.
 class WarningSimulation final : public debris::runtime::Simulation {
  public:
+  explicit WarningSimulation(double dt = 0.01) : dt_(dt) {}
   std::string summary() const override { return "test: one cell"; }
   double time() const override { return time_; }
   long step_count() const override { return steps_; }
-  double stable_time_step() const override { return 0.01; }
+  double stable_time_step() const override { return dt_; }
   void advance(double dt) override {
     time_ += dt;
     ++steps_;
@@ -61,6 +62,7 @@ class WarningSimulation final : public debris::runtime::Simulation {
   }
 
  private:
+  double dt_;
   double time_ = 0;
   long steps_ = 0;
 };
@@ -68,9 +70,14 @@ class WarningSimulation final : public debris::runtime::Simulation {
 class Logs final : public debris::runtime::RunObserver {
  public:
   void on_log(debris::runtime::LogLevel level, const std::string& text) override {
-    if (level == debris::runtime::LogLevel::warning) warnings.push_back(text);
+    if (level == debris::runtime::LogLevel::warning) {
+      warnings.push_back(text);
+      if (stop_on_warning) stop.request_stop();
+    }
   }
   std::vector<std::string> warnings;
+  bool stop_on_warning = false;
+  std::stop_source stop;
 };
 
 }  // namespace
@@ -93,4 +100,23 @@ TEST(RunLoop, AWarningIsLoggedWhenItAppearsNotAtEveryReport) {
   EXPECT_NE(logs.warnings[0].find("too fast"), std::string::npos) << logs.warnings[0];
   EXPECT_NE(logs.warnings[0].find("t = 0.2"), std::string::npos) << logs.warnings[0];
   EXPECT_NE(logs.warnings[1].find("t = 0.7"), std::string::npos) << logs.warnings[1];
+}
+
+TEST(RunLoop, ARunOfMoreThanTenMillionStepsIsAnnouncedAfterItsFirstStep) {
+  const auto path = std::filesystem::temp_directory_path() / "debris_run_loop_steps.h5";
+  WarningSimulation simulation(1e-8);  // 1e8 steps to t = 1 s
+  Logs logs;
+  logs.stop_on_warning = true;  // the user cancels on reading it
+  debris::runtime::RunOutcome outcome;
+  {
+    debris::io::ResultFile result(path, {"test", simulation.summary(), "{}"});
+    outcome = debris::runtime::run_loop(simulation, result, RunLoopOptions{1.0, 0.1, {}}, logs,
+                                        logs.stop.get_token());
+  }
+  std::filesystem::remove(path);
+  std::filesystem::remove(std::filesystem::path(path).replace_extension(".xdmf"));
+  ASSERT_EQ(logs.warnings.size(), 1u);
+  EXPECT_NE(logs.warnings[0].find("about 1e+08 steps"), std::string::npos) << logs.warnings[0];
+  EXPECT_EQ(outcome, debris::runtime::RunOutcome::cancelled);
+  EXPECT_EQ(simulation.step_count(), 1);
 }
