@@ -28,7 +28,32 @@ Vec3 capped_spring_force(double stiffness, double limit, Vec3& spring) {
   return force;
 }
 
+// F scaled to |F| <= limit.
+Vec3 capped(const Vec3& force, double limit) {
+  const double magnitude = norm(force);
+  return magnitude > limit ? (limit / magnitude) * force : force;
+}
+
 }  // namespace
+
+PairConstants hertz_constants(double young_1, double poisson_1, double young_2, double poisson_2,
+                              double effective_radius, double effective_mass, double restitution,
+                              double friction) {
+  PairConstants c;
+  c.model = NormalModel::hertz;
+  // Y*, G* (section 9.3)
+  c.effective_young =
+      1.0 / ((1 - poisson_1 * poisson_1) / young_1 + (1 - poisson_2 * poisson_2) / young_2);
+  c.effective_shear = 1.0 / (2 * (2 - poisson_1) * (1 + poisson_1) / young_1 +
+                             2 * (2 - poisson_2) * (1 + poisson_2) / young_2);
+  c.effective_radius = effective_radius;
+  c.effective_mass = effective_mass;
+  const double log_e = std::log(restitution);
+  c.damping_ratio =
+      std::abs(log_e) / std::sqrt(std::numbers::pi * std::numbers::pi + log_e * log_e);
+  c.friction = friction;
+  return c;
+}
 
 double harmonic_pair(double a, double b) { return a > 0 && b > 0 ? 2 * a * b / (a + b) : 0.0; }
 
@@ -41,14 +66,39 @@ double normal_damping_from_restitution(double normal_stiffness, double effective
 }
 
 double normal_force(const PairConstants& c, double overlap, double normal_velocity) {
+  if (c.model == NormalModel::hertz) {
+    const double root = std::sqrt(c.effective_radius * overlap);
+    const double stiffness = 2 * c.effective_young * root;  // S_n = 2 Y* sqrt(R* delta)
+    // 2 sqrt(5/6) b sqrt(S_n m_e) (section 9.3; Tsuji et al. 1992)
+    const double damping =
+        2 * std::sqrt(5.0 / 6.0) * c.damping_ratio * std::sqrt(stiffness * c.effective_mass);
+    // (4/3) Y* sqrt(R*) delta^(3/2) = (2/3) S_n delta
+    return std::max(0.0, 2.0 / 3.0 * stiffness * overlap - damping * normal_velocity);
+  }
   // F_n = max(0, K_n delta - G_n v_rel . n) (section 9.2); v_n < 0 while approaching.
   return std::max(0.0, c.normal_stiffness * overlap - c.normal_damping * normal_velocity);
 }
 
 Vec3 tangential_force(const PairConstants& c, const Vec3& normal, const Vec3& tangential_velocity,
-                      double normal_force, double dt, Vec3& spring) {
-  spring = onto_tangent_plane(spring, normal) + dt * tangential_velocity;  // xi += v_t dt
-  return capped_spring_force(c.tangential_stiffness, c.friction * normal_force, spring);
+                      double normal_force, double overlap, double previous_overlap, double dt,
+                      Vec3& history) {
+  history = onto_tangent_plane(history, normal);
+  const double limit = c.friction * normal_force;
+  if (c.model == NormalModel::hertz) {
+    const double stiffness = 8 * c.effective_shear * std::sqrt(c.effective_radius * overlap);
+    const double damping =
+        2 * std::sqrt(5.0 / 6.0) * c.damping_ratio * std::sqrt(stiffness * c.effective_mass);
+    if (overlap < previous_overlap) {
+      history = std::sqrt(overlap / previous_overlap) * history;  // S_t ~ sqrt(delta)
+    }
+    history -= (stiffness * dt) * tangential_velocity;  // dF_t = -S_t v_t dt (section 9.3)
+    const double elastic = norm(history);
+    if (elastic > limit) history = (limit / elastic) * history;  // sliding: f at the limit
+    return capped(history - damping * tangential_velocity, limit);
+  }
+  history += dt * tangential_velocity;  // xi += v_t dt (section 9.2)
+  const Vec3 spring = capped_spring_force(c.tangential_stiffness, limit, history);
+  return capped(spring - c.tangential_damping * tangential_velocity, limit);
 }
 
 Vec3 rolling_moment(const PairConstants& c, const ContactGeometry& g, const BodyMotion& b1,
@@ -71,7 +121,9 @@ ContactResult contact_force(const PairConstants& c, const ContactGeometry& g, co
   const double v_n = dot(v_rel, g.normal);
   const Vec3 v_t = v_rel - v_n * g.normal;
   const double f_n = normal_force(c, g.overlap, v_n);
-  const Vec3 f_t = tangential_force(c, g.normal, v_t, f_n, dt, history.tangential);
+  const Vec3 f_t =
+      tangential_force(c, g.normal, v_t, f_n, g.overlap, history.overlap, dt, history.tangential);
+  history.overlap = g.overlap;
   const Vec3 m_roll = rolling_moment(c, g, b1, b2, f_n, dt, history.rolling);
   const Vec3 force = f_n * g.normal + f_t;
   // T_1 = r_1c x F_1 + M_1, T_2 = r_2c x F_2 + M_2 with F_2 = -F_1, M_2 = -M_1

@@ -17,8 +17,17 @@ namespace {
 
 DemSystem::DemSystem(const DemConfig& config, SphereSet spheres, std::vector<PlaneWall> walls)
     : config_(config), spheres_(std::move(spheres)), walls_(std::move(walls)) {
-  if (!(config_.normal_stiffness > 0) || !std::isfinite(config_.normal_stiffness))
+  if (config_.model == NormalModel::linear &&
+      (!(config_.normal_stiffness > 0) || !std::isfinite(config_.normal_stiffness)))
     invalid("normal_stiffness must be finite and > 0");
+  if (config_.model == NormalModel::hertz) {
+    if (!(config_.young_modulus > 0) || !std::isfinite(config_.young_modulus))
+      invalid("young_modulus must be finite and > 0");
+    if (!(config_.poisson_ratio >= 0 && config_.poisson_ratio < 0.5))
+      invalid("poisson_ratio must be in [0, 0.5)");
+    if (!(config_.impact_speed > 0) || !std::isfinite(config_.impact_speed))
+      invalid("impact_speed must be finite and > 0");
+  }
   if (!(config_.restitution > 0 && config_.restitution <= 1))
     invalid("restitution must be in (0, 1]");
   if (!(config_.friction >= 0)) invalid("friction must be >= 0");
@@ -28,9 +37,22 @@ DemSystem::DemSystem(const DemConfig& config, SphereSet spheres, std::vector<Pla
     w.normal = (1.0 / n) * w.normal;
   }
   double m_min = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < spheres_.size(); ++i) m_min = std::min(m_min, spheres_.mass[i]);
-  // dt = 0.1 sqrt(m_min / K_n) (section 9.4)
-  dt_ = spheres_.size() ? config_.step_factor * std::sqrt(m_min / config_.normal_stiffness) : 0.0;
+  double r_min = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < spheres_.size(); ++i) {
+    m_min = std::min(m_min, spheres_.mass[i]);
+    r_min = std::min(r_min, spheres_.radius[i]);
+  }
+  if (spheres_.size() == 0) {
+    dt_ = 0;
+  } else if (config_.model == NormalModel::hertz) {
+    // t_c = 2.868 (m_e^2 / (R* Y*^2 v))^(1/5) for the lightest pair, dt = t_c / 40 (9.4)
+    const double e = config_.young_modulus, nu = config_.poisson_ratio;
+    const double y = 1.0 / (2 * (1 - nu * nu) / e), m_e = 0.5 * m_min, r_e = 0.5 * r_min;
+    dt_ = 2.868 * std::pow(m_e * m_e / (r_e * y * y * config_.impact_speed), 0.2) / 40;
+  } else {
+    // dt = 0.1 sqrt(m_min / K_n) (section 9.4)
+    dt_ = config_.step_factor * std::sqrt(m_min / config_.normal_stiffness);
+  }
   compute_loads(0.0);
 }
 
@@ -41,6 +63,14 @@ PairConstants DemSystem::constants(std::uint32_t i, std::uint32_t j) const {
   const double m_e = wall || spheres_.fixed[j] ? m_i
                      : spheres_.fixed[i]       ? spheres_.mass[j]
                                                : m_i * spheres_.mass[j] / (m_i + spheres_.mass[j]);
+  if (config_.model == NormalModel::hertz) {
+    // A wall: a flat body (R = inf) of the same material, so R* is the sphere's radius.
+    const double r_e =
+        wall ? spheres_.radius[i]
+             : spheres_.radius[i] * spheres_.radius[j] / (spheres_.radius[i] + spheres_.radius[j]);
+    const double e = config_.young_modulus, nu = config_.poisson_ratio;
+    return hertz_constants(e, nu, e, nu, r_e, m_e, config_.restitution, config_.friction);
+  }
   PairConstants c;
   c.normal_stiffness = config_.normal_stiffness;  // equal K_n: 2 K K / (K + K) = K
   c.normal_damping = normal_damping_from_restitution(c.normal_stiffness, m_e, config_.restitution);
@@ -141,9 +171,20 @@ void DemSystem::compute_loads(double dt) {
       spheres_.torque[p.j] += r.torque_2;
     }
     kept.emplace(key(p.i, p.j), h);
-    overlaps_.push_back({g->overlap, c.normal_stiffness});
+    // Normal spring energy: 1/2 K_n delta^2, or (8/15) Y* sqrt(R*) delta^(5/2) for Hertz,
+    // written as 1/2 k delta^2 with k = (16/15) Y* sqrt(R* delta).
+    const double k_normal =
+        c.model == NormalModel::hertz
+            ? 16.0 / 15.0 * c.effective_young * std::sqrt(c.effective_radius * g->overlap)
+            : c.normal_stiffness;
+    overlaps_.push_back({g->overlap, k_normal});
     // The springs' energy: 1/2 K_t |xi|^2 + 1/2 K_r |xi_r|^2, as an overlap-like entry each.
-    overlaps_.push_back({norm(h.tangential), c.tangential_stiffness});
+    if (c.model == NormalModel::hertz) {  // the history is the force f: |f|^2 / (2 S_t)
+      const double s_t = 8 * c.effective_shear * std::sqrt(c.effective_radius * g->overlap);
+      overlaps_.push_back({norm(h.tangential) / s_t, s_t});
+    } else {
+      overlaps_.push_back({norm(h.tangential), c.tangential_stiffness});
+    }
     overlaps_.push_back({norm(h.rolling), c.rolling_stiffness});
   }
   history_ = std::move(kept);

@@ -187,3 +187,59 @@ TEST(DemContact, NoContactNoForceAndTheNormalForceNeverAttracts) {
 }
 
 }  // namespace
+
+namespace {
+
+// Head-on impact of two equal spheres at relative speed v with the Hertz-Mindlin contact:
+// (outgoing / incoming relative speed, contact duration).
+std::pair<double, double> hertz_impact(double restitution, double v) {
+  SphereSet s;
+  s.add({-kRadius - 1e-4, 0, 0}, kRadius, kDensity);
+  s.add({kRadius + 1e-4, 0, 0}, kRadius, kDensity);
+  s.velocity[0] = {0.5 * v, 0, 0};
+  s.velocity[1] = {-0.5 * v, 0, 0};
+  const double m_e = 0.5 * s.mass[0], r_e = 0.5 * kRadius;
+  const PairConstants c = hertz_constants(1e8, 0.3, 1e8, 0.3, r_e, m_e, restitution, 0.4);
+  // t_c = 2.868 (m_e^2 / (R* Y*^2 v))^(1/5) (section 9.4; Hertz), 400 steps per contact
+  const double t_c =
+      2.868 * std::pow(m_e * m_e / (r_e * c.effective_young * c.effective_young * v), 0.2);
+  const double dt = t_c / 400;
+  ContactHistory h;
+  double t = 0, t_in = -1, t_out = -1;
+  while (t_out < 0 && t < 100 * t_c) {
+    first_half_step(s, dt);
+    s.reset_loads({0, 0, 0});
+    t += dt;
+    const auto g = sphere_sphere(s.position[0], kRadius, s.position[1], kRadius);
+    double f = 0;
+    if (g) {
+      const ContactResult r = contact_force(c, *g, {s.velocity[0], {}}, {s.velocity[1], {}}, dt, h);
+      s.force[0] += r.force;
+      s.force[1] -= r.force;
+      f = norm(r.force);
+    }
+    second_half_step(s, dt);
+    if (f > 0 && t_in < 0) t_in = t;
+    if (f == 0 && t_in >= 0) t_out = t;
+  }
+  return {(s.velocity[1][0] - s.velocity[0][0]) / v, (t_out - t_in) / t_c};
+}
+
+}  // namespace
+
+TEST(DemContact, HertzMindlinMatchesHertzsContactTimeAndTsujisRestitution) {
+  // Elastic: the contact lasts Hertz's t_c (within 2 of its 400 steps) and returns the speed.
+  const auto [e_elastic, duration] = hertz_impact(1.0, 1.0);
+  std::printf("DEM Hertz, e = 1: restitution %.5f, contact time / t_c %.4f\n", e_elastic, duration);
+  EXPECT_NEAR(duration, 1.0, 0.005 + 2.0 / 400);
+  EXPECT_NEAR(e_elastic, 1.0, 1e-3);
+  // Tsuji's damping (proportional to sqrt(S_n)) makes e independent of the impact speed.
+  const double slow = hertz_impact(0.5, 0.5).first, fast = hertz_impact(0.5, 2.0).first;
+  std::printf("DEM Hertz, e = 0.5: restitution %.4f at 0.5 m/s, %.4f at 2 m/s\n", slow, fast);
+  EXPECT_NEAR(slow, fast, 0.005 * fast);
+  // Tsuji's coefficient mimics the linear dashpot of the same e, and F_n >= 0 ends both
+  // contacts early alike: measured 0.5500 against the capped linear closed form 0.5503.
+  const double linear =
+      capped_restitution(1.0, normal_damping_from_restitution(1.0, 1.0, 0.5), 1.0);
+  EXPECT_NEAR(fast, linear, 0.01 * linear);
+}

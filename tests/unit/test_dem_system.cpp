@@ -12,7 +12,7 @@ using namespace debris::dem;
 
 constexpr double kRadius = 0.05, kDensity = 2650, kBox = 0.4;
 
-DemSystem box_of_spheres(int per_side) {
+DemSystem box_of_spheres(int per_side, NormalModel model) {
   SphereSet s;
   for (int k = 0; k < per_side; ++k) {
     for (int j = 0; j < per_side; ++j) {
@@ -26,7 +26,10 @@ DemSystem box_of_spheres(int per_side) {
   }
   DemConfig c;
   const double m = s.mass[0], impact = std::sqrt(2 * 9.81 * 0.5);
+  c.model = model;
   c.normal_stiffness = 0.5 * m * std::pow(impact / (0.01 * 0.5 * kRadius), 2);  // section 9.2
+  c.young_modulus = 5e7;  // Hertz: a soft rock analogue, peak overlap ~1 % of R*
+  c.impact_speed = impact;
   c.restitution = 0.5;
   c.friction = 0.4;
   const std::vector<PlaneWall> walls = {{{0, 0, 0}, {0, 0, 1}},
@@ -38,34 +41,40 @@ DemSystem box_of_spheres(int per_side) {
 }
 
 TEST(DemSystem, APileComesToRestWithNoEnergyGain) {
-  DemSystem d = box_of_spheres(3);
-  const double dt = d.stable_time_step();
-  const double e0 = d.kinetic_energy() + d.potential_energy() + d.elastic_energy();
-  const double scale = d.potential_energy();  // m g z summed: the energy that can be released
-  double worst_gain = 0;
-  double previous = e0;
-  long steps = 0;
-  while (d.time() < 1.5) {
-    d.advance(dt);
-    ++steps;
-    const double e = d.kinetic_energy() + d.potential_energy() + d.elastic_energy();
-    worst_gain = std::max(worst_gain, e - previous);
-    previous = e;
+  for (NormalModel model : {NormalModel::linear, NormalModel::hertz}) {
+    SCOPED_TRACE(int(model));
+    DemSystem d = box_of_spheres(3, model);
+    const double dt = d.stable_time_step();
+    const double e0 = d.kinetic_energy() + d.potential_energy() + d.elastic_energy();
+    const double scale = d.potential_energy();  // m g z summed: the energy that can be released
+    // Energy = kinetic + potential + the springs'. Its largest rise above the lowest value so
+    // far: damping and sliding only remove energy, velocity Verlet adds none beyond round-off
+    // here (measured 2e-10 J linear, 2e-13 J Hertz-Mindlin, of 81 J). A tangential history
+    // that stored more than the Coulomb limit showed here as 0.2 J.
+    double lowest = e0, worst_rise = 0, e = e0;
+    long steps = 0;
+    while (d.time() < 1.5) {
+      d.advance(dt);
+      ++steps;
+      e = d.kinetic_energy() + d.potential_energy() + d.elastic_energy();
+      lowest = std::min(lowest, e);
+      worst_rise = std::max(worst_rise, e - lowest);
+    }
+    double deepest = 1;
+    for (std::size_t i = 0; i < d.spheres().size(); ++i) {
+      deepest = std::min(deepest, d.spheres().position[i][2] - kRadius);
+    }
+    std::printf(
+        "DEM pile (%s): %zu spheres, %ld steps of %.2e s, %ld contacts, kinetic %.2e J, energy "
+        "%.4f -> %.4f J, largest rise above the lowest so far %.2e J\n",
+        model == NormalModel::hertz ? "Hertz-Mindlin" : "linear", d.spheres().size(), steps, dt,
+        d.contact_count(), d.kinetic_energy(), e0, e, worst_rise);
+    EXPECT_LT(d.kinetic_energy(), 1e-5 * scale);  // at rest (Hertz: 6.8e-5 J of 81 J)
+    EXPECT_LT(e, e0 - 0.1 * scale);               // it fell and dissipated
+    EXPECT_LE(worst_rise, 1e-9 * scale);
+    EXPECT_GT(deepest, -0.02 * kRadius);  // overlaps of about 1 % of R at most
+    EXPECT_GE(d.contact_count(), static_cast<long>(d.spheres().size()));  // a connected pile
   }
-  double lowest = 1;
-  for (std::size_t i = 0; i < d.spheres().size(); ++i) {
-    lowest = std::min(lowest, d.spheres().position[i][2] - kRadius);
-  }
-  std::printf(
-      "DEM pile: %zu spheres, %ld steps of %.2e s, %ld contacts, kinetic %.2e J, energy "
-      "%.4f -> %.4f J, largest one-step gain %.2e J\n",
-      d.spheres().size(), steps, dt, d.contact_count(), d.kinetic_energy(), e0, previous,
-      worst_gain);
-  EXPECT_LT(d.kinetic_energy(), 1e-6 * scale);  // at rest
-  EXPECT_LT(previous, e0 - 0.1 * scale);        // it fell and dissipated
-  EXPECT_LE(worst_gain, 1e-6 * scale);          // no step creates energy beyond round-off
-  EXPECT_GT(lowest, -0.02 * kRadius);           // overlaps of about 1 % of R at most
-  EXPECT_GE(d.contact_count(), static_cast<long>(d.spheres().size()));  // a connected pile
 }
 
 TEST(DemSystem, RejectsAbsurdParameters) {

@@ -18,13 +18,17 @@ struct PlaneWall {
 
 struct DemConfig {
   Vec3 gravity{0, 0, -9.81};
-  double normal_stiffness = 0;    // K_n of every sphere and wall (N/m), > 0
+  NormalModel model = NormalModel::linear;
+  double normal_stiffness = 0;  // linear: K_n of every sphere and wall (N/m), > 0
+  // Hertz-Mindlin: E and nu of every sphere and wall, and the largest impact speed expected,
+  // which sets dt = t_c / 40 (section 9.4).
+  double young_modulus = 0, poisson_ratio = 0.3, impact_speed = 1.0;
   double restitution = 0.5;       // e, in (0, 1]
   double friction = 0.4;          // mu
   double tangential_ratio = 0.5;  // K_t / K_n
   double rolling_ratio = 0.12;    // K_r / K_t (section 9.2)
   double rolling_friction = 1.0;  // eta_r
-  double step_factor = 0.1;       // dt = step_factor sqrt(m_min / K_n) (section 9.4)
+  double step_factor = 0.1;       // linear: dt = step_factor sqrt(m_min / K_n) (section 9.4)
 };
 
 class DemSystem {
