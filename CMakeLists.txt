@@ -59,7 +59,7 @@ target_compile_options(debris PRIVATE ${DEBRIS_WARNINGS})
 target_link_libraries(debris PUBLIC debris_proto Eigen3::Eigen OpenMP::OpenMP_CXX
                                     ${HDF5_C_LIBRARIES} Threads::Threads)
 
-# The particle pair loops are the hot loops of the product: full optimisation for the
+# The particle (SPH and DEM) pair loops are the hot loops of the product: full optimisation for the
 # machine that builds (and runs) them.
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag(-march=native DEBRIS_HAVE_MARCH_NATIVE)
@@ -67,7 +67,8 @@ set(DEBRIS_HOT_FLAGS -O3 -fno-math-errno)
 if(DEBRIS_HAVE_MARCH_NATIVE)
   list(APPEND DEBRIS_HOT_FLAGS -march=native)
 endif()
-file(GLOB DEBRIS_SPH_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/sph/*.cpp)
+file(GLOB DEBRIS_SPH_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/sph/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/dem/*.cpp)
 set_source_files_properties(${DEBRIS_SPH_SRCS} PROPERTIES COMPILE_OPTIONS "${DEBRIS_HOT_FLAGS}")
 
 # --- the daemon, the client library and the CLI --------------------------------------

@@ -22,3 +22,7 @@ target_link_libraries(bench_accuracy PRIVATE debris)
 add_executable(bench_sph bench_sph.cpp)
 target_compile_options(bench_sph PRIVATE ${DEBRIS_WARNINGS})
 target_link_libraries(bench_sph PRIVATE debris benchmark::benchmark)
+
+add_executable(bench_dem bench_dem.cpp)
+target_compile_options(bench_dem PRIVATE ${DEBRIS_WARNINGS})
+target_link_libraries(bench_dem PRIVATE debris)

@@ -10,6 +10,12 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 
+# --bench: also what the side-by-side benchmarks need (LAMMPS for the DEM chute of
+# ../shared/bench/dem-chute, python3 for its initial state).
+if [ "${1:-}" = "--bench" ]; then
+  packages+=(lammps python3)
+fi
+
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

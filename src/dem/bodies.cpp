@@ -49,7 +49,9 @@ Quaternion rotate(const Quaternion& q, const Vec3& w, double dt) {
 }
 
 void first_half_step(SphereSet& s, double dt) {
-  for (std::size_t i = 0; i < s.size(); ++i) {
+  const long n = static_cast<long>(s.size());
+#pragma omp parallel for schedule(static) if (n > 1024)
+  for (long i = 0; i < n; ++i) {
     if (s.fixed[i]) continue;
     s.velocity[i] += (0.5 * dt / s.mass[i]) * s.force[i];
     s.angular_velocity[i] += (0.5 * dt / s.inertia[i]) * s.torque[i];
@@ -59,7 +61,9 @@ void first_half_step(SphereSet& s, double dt) {
 }
 
 void second_half_step(SphereSet& s, double dt) {
-  for (std::size_t i = 0; i < s.size(); ++i) {
+  const long n = static_cast<long>(s.size());
+#pragma omp parallel for schedule(static) if (n > 1024)
+  for (long i = 0; i < n; ++i) {
     if (s.fixed[i]) continue;
     s.velocity[i] += (0.5 * dt / s.mass[i]) * s.force[i];
     s.angular_velocity[i] += (0.5 * dt / s.inertia[i]) * s.torque[i];

@@ -1,10 +1,13 @@
 // The DEM system (physics/sph-dem.md sections 9.1-9.4).
 #include "debris/dem/system.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "debris/dem/contact_geometry.hpp"
 
@@ -13,34 +16,43 @@ namespace {
 
 [[noreturn]] void invalid(const std::string& what) { throw std::invalid_argument("DEM: " + what); }
 
+bool finite_positive(double v) { return v > 0 && std::isfinite(v); }
+
 }  // namespace
 
 DemSystem::DemSystem(const DemConfig& config, SphereSet spheres, std::vector<PlaneWall> walls)
     : config_(config), spheres_(std::move(spheres)), walls_(std::move(walls)) {
-  if (config_.model == NormalModel::linear &&
-      (!(config_.normal_stiffness > 0) || !std::isfinite(config_.normal_stiffness)))
+  if (config_.model == NormalModel::linear && !finite_positive(config_.normal_stiffness))
     invalid("normal_stiffness must be finite and > 0");
   if (config_.model == NormalModel::hertz) {
-    if (!(config_.young_modulus > 0) || !std::isfinite(config_.young_modulus))
-      invalid("young_modulus must be finite and > 0");
+    if (!finite_positive(config_.young_modulus)) invalid("young_modulus must be finite and > 0");
     if (!(config_.poisson_ratio >= 0 && config_.poisson_ratio < 0.5))
       invalid("poisson_ratio must be in [0, 0.5)");
-    if (!(config_.impact_speed > 0) || !std::isfinite(config_.impact_speed))
-      invalid("impact_speed must be finite and > 0");
+    if (!finite_positive(config_.impact_speed)) invalid("impact_speed must be finite and > 0");
   }
   if (!(config_.restitution > 0 && config_.restitution <= 1))
     invalid("restitution must be in (0, 1]");
   if (!(config_.friction >= 0)) invalid("friction must be >= 0");
+  if (!(config_.normal_damping_rate >= 0) || !(config_.tangential_damping_rate >= 0))
+    invalid("damping rates must be >= 0");
   for (PlaneWall& w : walls_) {
     const double n = norm(w.normal);
     if (!(n > 0)) invalid("a plane wall needs a non-zero normal");
     w.normal = (1.0 / n) * w.normal;
   }
   double m_min = std::numeric_limits<double>::infinity();
-  double r_min = std::numeric_limits<double>::infinity();
+  double r_min = std::numeric_limits<double>::infinity(), r_max = 0;
   for (std::size_t i = 0; i < spheres_.size(); ++i) {
     m_min = std::min(m_min, spheres_.mass[i]);
     r_min = std::min(r_min, spheres_.radius[i]);
+    r_max = std::max(r_max, spheres_.radius[i]);
+  }
+  skin_ = config_.skin > 0 ? config_.skin : 0.2 * r_min;  // a tenth of the smallest diameter
+  for (int a = 0; a < 3; ++a) {
+    if (!config_.periodic[a]) continue;
+    // The minimum image needs a period of more than twice the pair-list reach.
+    if (!(config_.box_upper[a] - config_.box_lower[a] > 2 * (2 * r_max + skin_)))
+      invalid("a periodic axis must be longer than two sphere diameters plus the skin");
   }
   if (spheres_.size() == 0) {
     dt_ = 0;
@@ -53,13 +65,34 @@ DemSystem::DemSystem(const DemConfig& config, SphereSet spheres, std::vector<Pla
     // dt = 0.1 sqrt(m_min / K_n) (section 9.4)
     dt_ = config_.step_factor * std::sqrt(m_min / config_.normal_stiffness);
   }
+  for (Vec3& x : spheres_.position) wrap(x);
+  build_pairs();
   compute_loads(0.0);
+}
+
+void DemSystem::wrap(Vec3& x) const {
+  for (int a = 0; a < 3; ++a) {
+    if (!config_.periodic[a]) continue;
+    const double lo = config_.box_lower[a], length = config_.box_upper[a] - lo;
+    x[a] -= length * std::floor((x[a] - lo) / length);
+    if (x[a] >= lo + length) x[a] = lo;  // round-off at the upper face
+  }
+}
+
+Vec3 DemSystem::separation(const Vec3& a, const Vec3& b) const {
+  Vec3 d = a - b;
+  for (int k = 0; k < 3; ++k) {
+    if (!config_.periodic[k]) continue;
+    const double length = config_.box_upper[k] - config_.box_lower[k];
+    d[k] -= length * std::nearbyint(d[k] / length);
+  }
+  return d;
 }
 
 PairConstants DemSystem::constants(std::uint32_t i, std::uint32_t j) const {
   const double m_i = spheres_.mass[i];
   const bool wall = j >= spheres_.size();
-  // m_e = m_1 m_2 / (m_1 + m_2); against a fixed wall the free body's mass (section 9.1)
+  // m_e = m_1 m_2 / (m_1 + m_2); against a fixed wall or sphere the free body's mass (9.1)
   const double m_e = wall || spheres_.fixed[j] ? m_i
                      : spheres_.fixed[i]       ? spheres_.mass[j]
                                                : m_i * spheres_.mass[j] / (m_i + spheres_.mass[j]);
@@ -73,129 +106,250 @@ PairConstants DemSystem::constants(std::uint32_t i, std::uint32_t j) const {
   }
   PairConstants c;
   c.normal_stiffness = config_.normal_stiffness;  // equal K_n: 2 K K / (K + K) = K
-  c.normal_damping = normal_damping_from_restitution(c.normal_stiffness, m_e, config_.restitution);
+  c.normal_damping =
+      config_.normal_damping_rate > 0
+          ? m_e * config_.normal_damping_rate
+          : normal_damping_from_restitution(c.normal_stiffness, m_e, config_.restitution);
   c.tangential_stiffness = config_.tangential_ratio * c.normal_stiffness;
+  c.tangential_damping = m_e * config_.tangential_damping_rate;
   c.friction = config_.friction;
   c.rolling_stiffness = config_.rolling_ratio * c.tangential_stiffness;
   c.rolling_friction = config_.rolling_friction;
+  c.effective_radius =
+      wall ? spheres_.radius[i]
+           : spheres_.radius[i] * spheres_.radius[j] / (spheres_.radius[i] + spheres_.radius[j]);
   return c;
 }
 
-void DemSystem::find_pairs() {
-  // Broad phase: cells of the largest diameter over the spheres' bounding box, spheres sorted
-  // by cell (counting sort); each sphere meets the later spheres of its 27 cells. O(N).
-  pairs_.clear();
+void DemSystem::build_pairs() {
+  // Cells of at least the largest contact distance plus the skin, over the bounding box (the
+  // period along periodic axes); spheres sorted by cell (counting sort); each sphere meets
+  // the later spheres of its 27 cells within r_i + r_j + skin. O(N).
   const std::size_t n = spheres_.size();
-  if (n == 0) return;
-  Vec3 lo = spheres_.position[0], hi = lo;
-  double r_max = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min(lo[a], spheres_.position[i][a]);
-      hi[a] = std::max(hi[a], spheres_.position[i][a]);
+  std::vector<Pair> pairs;
+  if (n > 0) {
+    double r_max = 0;
+    Vec3 lo = spheres_.position[0], hi = lo;
+    for (std::size_t i = 0; i < n; ++i) {
+      r_max = std::max(r_max, spheres_.radius[i]);
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min(lo[a], spheres_.position[i][a]);
+        hi[a] = std::max(hi[a], spheres_.position[i][a]);
+      }
     }
-    r_max = std::max(r_max, spheres_.radius[i]);
-  }
-  double cell = 2 * r_max;
-  std::array<long, 3> dims{};
-  for (;;) {  // at most ~8 cells per sphere, however far the spheres spread
-    for (int a = 0; a < 3; ++a) dims[a] = static_cast<long>((hi[a] - lo[a]) / cell) + 1;
-    if (static_cast<double>(dims[0]) * dims[1] * dims[2] <= 8.0 * n + 27) break;
-    cell *= 2;
-  }
-  const auto cell_of = [&](const Vec3& x, int a) {
-    return std::min(dims[a] - 1, static_cast<long>((x[a] - lo[a]) / cell));
-  };
-  const auto flat = [&](long cx, long cy, long cz) { return (cz * dims[1] + cy) * dims[0] + cx; };
-  const long cells = dims[0] * dims[1] * dims[2];
-  std::vector<long> start(cells + 1, 0), order(n), own(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3& x = spheres_.position[i];
-    own[i] = flat(cell_of(x, 0), cell_of(x, 1), cell_of(x, 2));
-    ++start[own[i] + 1];
-  }
-  for (long c = 0; c < cells; ++c) start[c + 1] += start[c];
-  std::vector<long> fill(start.begin(), start.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) order[fill[own[i]]++] = static_cast<long>(i);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3& x = spheres_.position[i];
-    const long cx = cell_of(x, 0), cy = cell_of(x, 1), cz = cell_of(x, 2);
-    for (long z = std::max(0L, cz - 1); z <= std::min(dims[2] - 1, cz + 1); ++z) {
-      for (long y = std::max(0L, cy - 1); y <= std::min(dims[1] - 1, cy + 1); ++y) {
-        for (long xx = std::max(0L, cx - 1); xx <= std::min(dims[0] - 1, cx + 1); ++xx) {
-          const long c = flat(xx, y, z);
-          for (long k = start[c]; k < start[c + 1]; ++k) {
-            const auto j = static_cast<std::size_t>(order[k]);
-            if (j > i && !(spheres_.fixed[i] && spheres_.fixed[j])) {
-              pairs_.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
+    const double reach = 2 * r_max + skin_;
+    std::array<long, 3> dims{};
+    Vec3 size{};
+    double grow = 1;
+    for (;;) {  // at most ~8 cells per sphere, however far the spheres spread
+      for (int a = 0; a < 3; ++a) {
+        if (config_.periodic[a]) {
+          lo[a] = config_.box_lower[a];
+          const double length = config_.box_upper[a] - lo[a];
+          dims[a] = std::max(1L, static_cast<long>(length / (grow * reach)));
+          size[a] = length / dims[a];
+        } else {
+          size[a] = grow * reach;
+          dims[a] = static_cast<long>((hi[a] - lo[a]) / size[a]) + 1;
+        }
+      }
+      if (static_cast<double>(dims[0]) * dims[1] * dims[2] <= 8.0 * n + 27) break;
+      grow *= 2;
+    }
+    const auto cell_of = [&](const Vec3& x, int a) {
+      return std::clamp(static_cast<long>((x[a] - lo[a]) / size[a]), 0L, dims[a] - 1);
+    };
+    const long cells = dims[0] * dims[1] * dims[2];
+    std::vector<long> start(cells + 1, 0), order(n), own(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3& x = spheres_.position[i];
+      own[i] = (cell_of(x, 2) * dims[1] + cell_of(x, 1)) * dims[0] + cell_of(x, 0);
+      ++start[own[i] + 1];
+    }
+    for (long c = 0; c < cells; ++c) start[c + 1] += start[c];
+    std::vector<long> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order[fill[own[i]]++] = static_cast<long>(i);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3& x = spheres_.position[i];
+      // The distinct neighbour cells along each axis (wrapped where periodic).
+      std::array<std::array<long, 3>, 3> axis{};
+      std::array<int, 3> count{};
+      for (int a = 0; a < 3; ++a) {
+        const long c = cell_of(x, a);
+        for (long d = -1; d <= 1; ++d) {
+          long k = c + d;
+          if (config_.periodic[a]) {
+            k = (k % dims[a] + dims[a]) % dims[a];
+          } else if (k < 0 || k >= dims[a]) {
+            continue;
+          }
+          if (std::find(axis[a].begin(), axis[a].begin() + count[a], k) ==
+              axis[a].begin() + count[a]) {
+            axis[a][count[a]++] = k;
+          }
+        }
+      }
+      for (int zc = 0; zc < count[2]; ++zc) {
+        for (int yc = 0; yc < count[1]; ++yc) {
+          for (int xc = 0; xc < count[0]; ++xc) {
+            const long c = (axis[2][zc] * dims[1] + axis[1][yc]) * dims[0] + axis[0][xc];
+            for (long k = start[c]; k < start[c + 1]; ++k) {
+              const auto j = static_cast<std::size_t>(order[k]);
+              if (j <= i || (spheres_.fixed[i] && spheres_.fixed[j])) continue;
+              const double limit = spheres_.radius[i] + spheres_.radius[j] + skin_;
+              const Vec3 d = separation(x, spheres_.position[j]);
+              if (dot(d, d) < limit * limit) {
+                pairs.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
+              }
             }
           }
         }
       }
-    }
-    for (std::size_t w = 0; w < walls_.size(); ++w) {
-      if (!spheres_.fixed[i]) {
-        pairs_.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(n + w)});
+      if (spheres_.fixed[i]) continue;
+      for (std::size_t w = 0; w < walls_.size(); ++w) {
+        if (dot(x - walls_[w].point, walls_[w].normal) < spheres_.radius[i] + skin_) {
+          pairs.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(n + w)});
+        }
       }
     }
   }
-  // A fixed order, independent of the cell layout: the loads are summed in it.
-  std::sort(pairs_.begin(), pairs_.end(),
-            [](const Pair& a, const Pair& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
+  const auto before = [](const Pair& a, const Pair& b) {
+    return a.i != b.i ? a.i < b.i : a.j < b.j;
+  };
+  std::sort(pairs.begin(), pairs.end(), before);
+  // Carry the histories of the pairs that stay (both lists sorted: one merge pass).
+  std::vector<ContactHistory> history(pairs.size());
+  std::vector<unsigned char> touching(pairs.size(), 0);
+  for (std::size_t p = 0, q = 0; p < pairs.size() && q < pairs_.size();) {
+    if (before(pairs_[q], pairs[p])) {
+      ++q;
+    } else if (before(pairs[p], pairs_[q])) {
+      ++p;
+    } else {
+      history[p] = history_[q];
+      touching[p] = touching_[q];
+      ++p;
+      ++q;
+    }
+  }
+  pairs_ = std::move(pairs);
+  history_ = std::move(history);
+  touching_ = std::move(touching);
+  constants_.resize(pairs_.size());
+  for (std::size_t p = 0; p < pairs_.size(); ++p)
+    constants_[p] = constants(pairs_[p].i, pairs_[p].j);
+  loads_.assign(pairs_.size(), {});
+  spring_energy_.assign(pairs_.size(), 0.0);
+  // Per sphere, its pairs in pair order.
+  pair_start_.assign(n + 1, 0);
+  for (const Pair& p : pairs_) {
+    ++pair_start_[p.i + 1];
+    if (p.j < n) ++pair_start_[p.j + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) pair_start_[i + 1] += pair_start_[i];
+  pair_entry_.assign(pair_start_[n], 0);
+  std::vector<long> fill(pair_start_.begin(), pair_start_.end() - 1);
+  for (std::size_t p = 0; p < pairs_.size(); ++p) {
+    pair_entry_[fill[pairs_[p].i]++] = static_cast<long>(2 * p);
+    if (pairs_[p].j < n) pair_entry_[fill[pairs_[p].j]++] = static_cast<long>(2 * p + 1);
+  }
+  drift_ = 0;
+  ++builds_;
 }
 
 void DemSystem::compute_loads(double dt) {
-  spheres_.reset_loads(config_.gravity);
-  find_pairs();
-  std::unordered_map<std::uint64_t, ContactHistory> kept;
-  overlaps_.clear();
-  const std::size_t n = spheres_.size();
-  for (const Pair& p : pairs_) {
-    const bool wall = p.j >= n;
-    const auto g = wall ? sphere_plane(spheres_.position[p.i], spheres_.radius[p.i],
-                                       walls_[p.j - n].point, walls_[p.j - n].normal)
-                        : sphere_sphere(spheres_.position[p.i], spheres_.radius[p.i],
-                                        spheres_.position[p.j], spheres_.radius[p.j]);
-    if (!g) continue;  // a contact that has ended forgets its history
-    const PairConstants c = constants(p.i, p.j);
-    const auto old = history_.find(key(p.i, p.j));
-    ContactHistory h = old != history_.end() ? old->second : ContactHistory{};
-    const BodyMotion b1{spheres_.velocity[p.i], spheres_.angular_velocity[p.i]};
-    const BodyMotion b2 =
-        wall ? BodyMotion{} : BodyMotion{spheres_.velocity[p.j], spheres_.angular_velocity[p.j]};
-    const ContactResult r = contact_force(c, *g, b1, b2, dt, h);
-    spheres_.force[p.i] += r.force;
-    spheres_.torque[p.i] += r.torque_1;
-    if (!wall && !spheres_.fixed[p.j]) {
-      spheres_.force[p.j] -= r.force;
-      spheres_.torque[p.j] += r.torque_2;
-    }
-    kept.emplace(key(p.i, p.j), h);
-    // Normal spring energy: 1/2 K_n delta^2, or (8/15) Y* sqrt(R*) delta^(5/2) for Hertz,
-    // written as 1/2 k delta^2 with k = (16/15) Y* sqrt(R* delta).
-    const double k_normal =
-        c.model == NormalModel::hertz
-            ? 16.0 / 15.0 * c.effective_young * std::sqrt(c.effective_radius * g->overlap)
-            : c.normal_stiffness;
-    overlaps_.push_back({g->overlap, k_normal});
-    // The springs' energy: 1/2 K_t |xi|^2 + 1/2 K_r |xi_r|^2, as an overlap-like entry each.
-    if (c.model == NormalModel::hertz) {  // the history is the force f: |f|^2 / (2 S_t)
-      const double s_t = 8 * c.effective_shear * std::sqrt(c.effective_radius * g->overlap);
-      overlaps_.push_back({norm(h.tangential) / s_t, s_t});
+  const long n = static_cast<long>(spheres_.size());
+  const long pairs = static_cast<long>(pairs_.size());
+  // Each pair once: its load and history are its own (no race).
+#pragma omp parallel for schedule(static) if (pairs > 2048)
+  for (long p = 0; p < pairs; ++p) {
+    const Pair& pair = pairs_[p];
+    const bool wall = pair.j >= static_cast<std::uint32_t>(n);
+    const Vec3& xi = spheres_.position[pair.i];
+    std::optional<ContactGeometry> g;
+    if (wall) {
+      const PlaneWall& w = walls_[pair.j - n];
+      g = sphere_plane(xi, spheres_.radius[pair.i], w.point, w.normal);
     } else {
-      overlaps_.push_back({norm(h.tangential), c.tangential_stiffness});
+      // The partner's image next to sphere i.
+      const Vec3 xj = xi - separation(xi, spheres_.position[pair.j]);
+      g = sphere_sphere(xi, spheres_.radius[pair.i], xj, spheres_.radius[pair.j]);
     }
-    overlaps_.push_back({norm(h.rolling), c.rolling_stiffness});
+    if (!g) {  // a contact that has ended forgets its history
+      history_[p] = {};
+      touching_[p] = 0;
+      loads_[p] = {};
+      spring_energy_[p] = 0;
+      continue;
+    }
+    const PairConstants& c = constants_[p];
+    const BodyMotion b1{spheres_.velocity[pair.i], spheres_.angular_velocity[pair.i]};
+    const BodyMotion b2 =
+        wall ? BodyMotion{}
+             : BodyMotion{spheres_.velocity[pair.j], spheres_.angular_velocity[pair.j]};
+    loads_[p] = contact_force(c, *g, b1, b2, dt, history_[p]);
+    touching_[p] = 1;
+    // Springs' energy: 1/2 K_n delta^2 (Hertz: (8/15) Y* sqrt(R*) delta^(5/2)), 1/2 K_t xi^2
+    // (Hertz: |f|^2 / (2 S_t)), 1/2 K_r xi_r^2.
+    const ContactHistory& h = history_[p];
+    double e = 0;
+    if (c.model == NormalModel::hertz) {
+      const double root = std::sqrt(c.effective_radius * g->overlap);
+      e = 8.0 / 15.0 * c.effective_young * root * g->overlap * g->overlap;
+      const double s_t = 8 * c.effective_shear * root;
+      if (s_t > 0) e += 0.5 * dot(h.tangential, h.tangential) / s_t;
+    } else {
+      e = 0.5 * c.normal_stiffness * g->overlap * g->overlap +
+          0.5 * c.tangential_stiffness * dot(h.tangential, h.tangential);
+    }
+    spring_energy_[p] = e + 0.5 * c.rolling_stiffness * dot(h.rolling, h.rolling);
   }
-  history_ = std::move(kept);
+  // Each sphere gathers gravity and its pairs' loads in pair order (thread-count independent).
+#pragma omp parallel for schedule(static) if (n > 1024)
+  for (long i = 0; i < n; ++i) {
+    if (spheres_.fixed[i]) {
+      spheres_.force[i] = {};
+      spheres_.torque[i] = {};
+      continue;
+    }
+    Vec3 force = spheres_.mass[i] * config_.gravity, torque{};
+    for (long k = pair_start_[i]; k < pair_start_[i + 1]; ++k) {
+      const ContactResult& r = loads_[pair_entry_[k] / 2];
+      if (pair_entry_[k] % 2 == 0) {
+        force += r.force;
+        torque += r.torque_1;
+      } else {
+        force -= r.force;
+        torque += r.torque_2;
+      }
+    }
+    spheres_.force[i] = force;
+    spheres_.torque[i] = torque;
+  }
 }
 
 void DemSystem::advance(double dt) {
   if (!(dt > 0) || !std::isfinite(dt)) invalid("time step must be finite and > 0");
   first_half_step(spheres_, dt);
+  const long n = static_cast<long>(spheres_.size());
+  double v2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : v2) if (n > 1024)
+  for (long i = 0; i < n; ++i) {
+    wrap(spheres_.position[i]);
+    v2 = std::max(v2, dot(spheres_.velocity[i], spheres_.velocity[i]));
+  }
+  // Rebuild once any sphere may have moved half the skin since the last build.
+  drift_ += std::sqrt(v2) * dt;
+  if (drift_ > 0.5 * skin_) build_pairs();
   compute_loads(dt);
   second_half_step(spheres_, dt);
   time_ += dt;
+}
+
+long DemSystem::contact_count() const {
+  long c = 0;
+  for (unsigned char t : touching_) c += t;
+  return c;
 }
 
 double DemSystem::kinetic_energy() const {
@@ -218,7 +372,7 @@ double DemSystem::potential_energy() const {
 
 double DemSystem::elastic_energy() const {
   double e = 0;
-  for (const Overlap& o : overlaps_) e += 0.5 * o.stiffness * o.normal * o.normal;
+  for (double s : spring_energy_) e += s;
   return e;
 }
 

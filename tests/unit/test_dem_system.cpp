@@ -1,6 +1,7 @@
 // The DEM system: spheres dropped into a box of plane walls settle into a pile at rest, with
 // no energy gained on the way (physics/sph-dem.md sections 9.2-9.4; issue 5's DEM checks).
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
 #include <cstdio>
@@ -89,3 +90,51 @@ TEST(DemSystem, RejectsAbsurdParameters) {
 }
 
 }  // namespace
+
+TEST(DemSystem, PeriodicImagesCollideAndThreadsGiveTheSameBits) {
+  // Two spheres approach each other across the periodic face x = 0 = L: they must bounce.
+  DemConfig c;
+  c.gravity = {0, 0, 0};
+  c.normal_stiffness = 1e6;
+  c.restitution = 0.9;
+  c.periodic = {true, true, false};
+  c.box_lower = {0, 0, 0};
+  c.box_upper = {1, 1, 1};
+  SphereSet s;
+  s.add({0.06, 0.5, 0.5}, kRadius, kDensity);
+  s.add({0.94, 0.5, 0.5}, kRadius, kDensity);
+  s.velocity[0] = {-0.5, 0, 0};
+  s.velocity[1] = {0.5, 0, 0};
+  DemSystem d(c, std::move(s), {});
+  while (d.time() < 0.2) d.advance(d.stable_time_step());
+  EXPECT_GT(d.spheres().velocity[0][0], 0.4);  // bounced back, e = 0.9 (capped: ~0.9)
+  EXPECT_LT(d.spheres().velocity[1][0], -0.4);
+
+  // A dense periodic layer of 2000 spheres on a floor, 1 and 2 threads: bitwise equal.
+  const auto run = [](int threads) {
+    omp_set_num_threads(threads);
+    DemConfig p;
+    p.normal_stiffness = 1e6;
+    p.periodic = {true, true, false};
+    p.box_lower = {0, 0, 0};
+    p.box_upper = {1.0, 1.0, 2.0};
+    SphereSet layer;
+    for (int k = 0; k < 5; ++k) {
+      for (int j = 0; j < 20; ++j) {
+        for (int i = 0; i < 20; ++i) {
+          layer.add({0.025 + 0.05 * i + 0.003 * std::sin(i + 3.0 * j + 7.0 * k), 0.025 + 0.05 * j,
+                     0.03 + 0.06 * k},
+                    0.02, kDensity);
+        }
+      }
+    }
+    DemSystem sys(p, std::move(layer), {{{0, 0, 0}, {0, 0, 1}}});
+    for (int step = 0; step < 300; ++step) sys.advance(sys.stable_time_step());
+    return sys.spheres().position;
+  };
+  const int threads = omp_get_max_threads();
+  const auto one = run(1), two = run(2);
+  omp_set_num_threads(threads);
+  ASSERT_EQ(one.size(), two.size());
+  for (std::size_t i = 0; i < one.size(); ++i) EXPECT_EQ(one[i], two[i]) << i;
+}

@@ -1,9 +1,12 @@
 #pragma once
-// A DEM system of spheres and fixed plane walls: O(N) broad phase on a cell grid, the default
-// contact with its histories, velocity-Verlet steps of 0.1 sqrt(m_min / K_n)
-// (physics/sph-dem.md sections 9.1-9.4).
+// A DEM system of spheres and fixed plane walls (physics/sph-dem.md sections 9.1-9.4): a
+// candidate-pair list within the contact distance plus a skin, rebuilt on a cell grid (O(N))
+// once a sphere may have moved half the skin; contact histories carried across rebuilds;
+// pair loads evaluated in parallel, each once, and gathered per sphere in a fixed order, so
+// results do not depend on the thread count; periodic axes by the minimum image; velocity
+// Verlet steps of 0.1 sqrt(m_min / K_n) (linear) or t_c / 40 (Hertz).
+#include <array>
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 #include "debris/dem/bodies.hpp"
@@ -23,26 +26,31 @@ struct DemConfig {
   // Hertz-Mindlin: E and nu of every sphere and wall, and the largest impact speed expected,
   // which sets dt = t_c / 40 (section 9.4).
   double young_modulus = 0, poisson_ratio = 0.3, impact_speed = 1.0;
-  double restitution = 0.5;       // e, in (0, 1]
-  double friction = 0.4;          // mu
-  double tangential_ratio = 0.5;  // K_t / K_n
-  double rolling_ratio = 0.12;    // K_r / K_t (section 9.2)
-  double rolling_friction = 1.0;  // eta_r
-  double step_factor = 0.1;       // linear: dt = step_factor sqrt(m_min / K_n) (section 9.4)
+  double restitution = 0.5;            // e, in (0, 1]; sets G_n unless normal_damping_rate > 0
+  double normal_damping_rate = 0;      // gamma_n (1/s): G_n = m_e gamma_n (LAMMPS' Hooke form)
+  double tangential_damping_rate = 0;  // gamma_t (1/s): G_t = m_e gamma_t; 0 by default
+  double friction = 0.4;               // mu
+  double tangential_ratio = 0.5;       // K_t / K_n
+  double rolling_ratio = 0.12;         // K_r / K_t (section 9.2); 0: no rolling resistance
+  double rolling_friction = 1.0;       // eta_r
+  double step_factor = 0.1;            // linear: dt = step_factor sqrt(m_min / K_n) (section 9.4)
+  double skin = 0;                     // pair-list skin (m); 0: a tenth of the smallest diameter
+  std::array<bool, 3> periodic{};      // periodic axes, over [box_lower, box_upper)
+  Vec3 box_lower{}, box_upper{};
 };
 
 class DemSystem {
  public:
-  // Throws std::invalid_argument for a stiffness, restitution or friction out of range.
+  // Throws std::invalid_argument for a stiffness, restitution, friction or box out of range.
   DemSystem(const DemConfig& config, SphereSet spheres, std::vector<PlaneWall> walls);
 
   double stable_time_step() const { return dt_; }
   void advance(double dt);
 
   const SphereSet& spheres() const { return spheres_; }
-  SphereSet& spheres() { return spheres_; }
   double time() const { return time_; }
-  long contact_count() const { return static_cast<long>(history_.size()); }
+  long contact_count() const;
+  long pair_list_builds() const { return builds_; }
   // Translational plus rotational kinetic energy; potential -m g . x; the energy stored in the
   // normal, tangential and rolling springs of the current contacts.
   double kinetic_energy() const;
@@ -51,25 +59,28 @@ class DemSystem {
 
  private:
   struct Pair {
-    std::uint32_t i, j;  // j >= spheres: wall j - spheres
+    std::uint32_t i, j;  // j >= number of spheres: wall j - spheres
   };
-  void find_pairs();
+  void build_pairs();
   void compute_loads(double dt);
+  void wrap(Vec3& x) const;
+  Vec3 separation(const Vec3& a, const Vec3& b) const;  // a - b, minimum image
   PairConstants constants(std::uint32_t i, std::uint32_t j) const;
-  static std::uint64_t key(std::uint32_t i, std::uint32_t j) {
-    return (static_cast<std::uint64_t>(i) << 32) | j;
-  }
 
   DemConfig config_;
   SphereSet spheres_;
   std::vector<PlaneWall> walls_;
-  double dt_ = 0, time_ = 0;
-  std::vector<Pair> pairs_;  // candidate pairs of the current step
-  std::unordered_map<std::uint64_t, ContactHistory> history_;
-  struct Overlap {
-    double normal, stiffness;
-  };
-  std::vector<Overlap> overlaps_;  // of the last load evaluation, for elastic_energy
+  double dt_ = 0, time_ = 0, skin_ = 0, drift_ = 0;
+  long builds_ = 0;
+  // The candidate pairs, sorted by (i, j), with their constants, histories and last loads.
+  std::vector<Pair> pairs_;
+  std::vector<PairConstants> constants_;
+  std::vector<ContactHistory> history_;
+  std::vector<unsigned char> touching_;
+  std::vector<ContactResult> loads_;
+  std::vector<double> spring_energy_;
+  // Per sphere, its pairs in order: pair index * 2 + (0 if the sphere is i, 1 if it is j).
+  std::vector<long> pair_start_, pair_entry_;
 };
 
 }  // namespace debris::dem
