@@ -1,12 +1,15 @@
 // Sphere contacts (physics/sph-dem.md section 9.2).
 #include "debris/dem/contact_geometry.hpp"
 
+#include <cmath>
+
 namespace debris::dem {
 
 std::optional<ContactGeometry> sphere_sphere(const Vec3& x1, double r1, const Vec3& x2, double r2) {
   const Vec3 d = x1 - x2;
-  const double distance = norm(d);
-  if (!(distance < r1 + r2) || !(distance > 0)) return std::nullopt;
+  const double reach = r1 + r2, distance2 = dot(d, d);
+  if (!(distance2 < reach * reach) || !(distance2 > 0)) return std::nullopt;  // no sqrt apart
+  const double distance = std::sqrt(distance2);
   ContactGeometry g;
   g.normal = (1.0 / distance) * d;
   g.overlap = r1 + r2 - distance;

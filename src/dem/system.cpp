@@ -65,6 +65,17 @@ DemSystem::DemSystem(const DemConfig& config, SphereSet spheres, std::vector<Pla
     // dt = 0.1 sqrt(m_min / K_n) (section 9.4)
     dt_ = config_.step_factor * std::sqrt(m_min / config_.normal_stiffness);
   }
+  if (config_.model == NormalModel::hertz) {
+    const double e = config_.young_modulus, nu = config_.poisson_ratio;
+    base_ = hertz_constants(e, nu, e, nu, 1.0, 1.0, config_.restitution, config_.friction);
+  } else {
+    base_.normal_stiffness = config_.normal_stiffness;  // equal K_n: 2 K K / (K + K) = K
+    base_.tangential_stiffness = config_.tangential_ratio * config_.normal_stiffness;
+    base_.friction = config_.friction;
+    base_.rolling_stiffness = config_.rolling_ratio * base_.tangential_stiffness;
+    base_.rolling_friction = config_.rolling_friction;
+    restitution_factor_ = normal_damping_from_restitution(1.0, 1.0, config_.restitution);
+  }
   for (Vec3& x : spheres_.position) wrap(x);
   build_pairs();
   compute_loads(0.0);
@@ -80,11 +91,16 @@ void DemSystem::wrap(Vec3& x) const {
 }
 
 Vec3 DemSystem::separation(const Vec3& a, const Vec3& b) const {
+  // Both inside the box along a periodic axis (wrap), so |d| < L: one image shift at most.
   Vec3 d = a - b;
   for (int k = 0; k < 3; ++k) {
     if (!config_.periodic[k]) continue;
     const double length = config_.box_upper[k] - config_.box_lower[k];
-    d[k] -= length * std::nearbyint(d[k] / length);
+    if (d[k] > 0.5 * length) {
+      d[k] -= length;
+    } else if (d[k] < -0.5 * length) {
+      d[k] += length;
+    }
   }
   return d;
 }
@@ -96,29 +112,33 @@ PairConstants DemSystem::constants(std::uint32_t i, std::uint32_t j) const {
   const double m_e = wall || spheres_.fixed[j] ? m_i
                      : spheres_.fixed[i]       ? spheres_.mass[j]
                                                : m_i * spheres_.mass[j] / (m_i + spheres_.mass[j]);
-  if (config_.model == NormalModel::hertz) {
-    // A wall: a flat body (R = inf) of the same material, so R* is the sphere's radius.
-    const double r_e =
-        wall ? spheres_.radius[i]
-             : spheres_.radius[i] * spheres_.radius[j] / (spheres_.radius[i] + spheres_.radius[j]);
-    const double e = config_.young_modulus, nu = config_.poisson_ratio;
-    return hertz_constants(e, nu, e, nu, r_e, m_e, config_.restitution, config_.friction);
-  }
-  PairConstants c;
-  c.normal_stiffness = config_.normal_stiffness;  // equal K_n: 2 K K / (K + K) = K
-  c.normal_damping =
-      config_.normal_damping_rate > 0
-          ? m_e * config_.normal_damping_rate
-          : normal_damping_from_restitution(c.normal_stiffness, m_e, config_.restitution);
-  c.tangential_stiffness = config_.tangential_ratio * c.normal_stiffness;
-  c.tangential_damping = m_e * config_.tangential_damping_rate;
-  c.friction = config_.friction;
-  c.rolling_stiffness = config_.rolling_ratio * c.tangential_stiffness;
-  c.rolling_friction = config_.rolling_friction;
-  c.effective_radius =
+  // R* = R_1 R_2 / (R_1 + R_2); a wall is flat (R = inf): R* = R (section 9.2)
+  const double r_e =
       wall ? spheres_.radius[i]
            : spheres_.radius[i] * spheres_.radius[j] / (spheres_.radius[i] + spheres_.radius[j]);
+  PairConstants c = base_;
+  c.effective_mass = m_e;
+  c.effective_radius = r_e;
+  if (c.model == NormalModel::linear) {
+    // G_n = 2 |ln e| sqrt(K_n m_e) / sqrt(pi^2 + ln^2 e), or m_e gamma_n (section 9.2)
+    c.normal_damping = config_.normal_damping_rate > 0
+                           ? m_e * config_.normal_damping_rate
+                           : restitution_factor_ * std::sqrt(c.normal_stiffness * m_e);
+    c.tangential_damping = m_e * config_.tangential_damping_rate;
+  }
   return c;
+}
+
+std::optional<ContactGeometry> DemSystem::geometry(const Pair& pair) const {
+  const std::size_t n = spheres_.size();
+  const Vec3& xi = spheres_.position[pair.i];
+  if (pair.j >= n) {
+    const PlaneWall& w = walls_[pair.j - n];
+    return sphere_plane(xi, spheres_.radius[pair.i], w.point, w.normal);
+  }
+  // The partner's image next to sphere i.
+  const Vec3 xj = xi - separation(xi, spheres_.position[pair.j]);
+  return sphere_sphere(xi, spheres_.radius[pair.i], xj, spheres_.radius[pair.j]);
 }
 
 void DemSystem::build_pairs() {
@@ -235,11 +255,7 @@ void DemSystem::build_pairs() {
   pairs_ = std::move(pairs);
   history_ = std::move(history);
   touching_ = std::move(touching);
-  constants_.resize(pairs_.size());
-  for (std::size_t p = 0; p < pairs_.size(); ++p)
-    constants_[p] = constants(pairs_[p].i, pairs_[p].j);
   loads_.assign(pairs_.size(), {});
-  spring_energy_.assign(pairs_.size(), 0.0);
   // Per sphere, its pairs in pair order.
   pair_start_.assign(n + 1, 0);
   for (const Pair& p : pairs_) {
@@ -264,45 +280,22 @@ void DemSystem::compute_loads(double dt) {
 #pragma omp parallel for schedule(static) if (pairs > 2048)
   for (long p = 0; p < pairs; ++p) {
     const Pair& pair = pairs_[p];
-    const bool wall = pair.j >= static_cast<std::uint32_t>(n);
-    const Vec3& xi = spheres_.position[pair.i];
-    std::optional<ContactGeometry> g;
-    if (wall) {
-      const PlaneWall& w = walls_[pair.j - n];
-      g = sphere_plane(xi, spheres_.radius[pair.i], w.point, w.normal);
-    } else {
-      // The partner's image next to sphere i.
-      const Vec3 xj = xi - separation(xi, spheres_.position[pair.j]);
-      g = sphere_sphere(xi, spheres_.radius[pair.i], xj, spheres_.radius[pair.j]);
-    }
+    const auto g = geometry(pair);
     if (!g) {  // a contact that has ended forgets its history
-      history_[p] = {};
-      touching_[p] = 0;
-      loads_[p] = {};
-      spring_energy_[p] = 0;
+      if (touching_[p]) {
+        history_[p] = {};
+        touching_[p] = 0;
+        loads_[p] = {};
+      }
       continue;
     }
-    const PairConstants& c = constants_[p];
+    const bool wall = pair.j >= static_cast<std::uint32_t>(n);
     const BodyMotion b1{spheres_.velocity[pair.i], spheres_.angular_velocity[pair.i]};
     const BodyMotion b2 =
         wall ? BodyMotion{}
              : BodyMotion{spheres_.velocity[pair.j], spheres_.angular_velocity[pair.j]};
-    loads_[p] = contact_force(c, *g, b1, b2, dt, history_[p]);
+    loads_[p] = contact_force(constants(pair.i, pair.j), *g, b1, b2, dt, history_[p]);
     touching_[p] = 1;
-    // Springs' energy: 1/2 K_n delta^2 (Hertz: (8/15) Y* sqrt(R*) delta^(5/2)), 1/2 K_t xi^2
-    // (Hertz: |f|^2 / (2 S_t)), 1/2 K_r xi_r^2.
-    const ContactHistory& h = history_[p];
-    double e = 0;
-    if (c.model == NormalModel::hertz) {
-      const double root = std::sqrt(c.effective_radius * g->overlap);
-      e = 8.0 / 15.0 * c.effective_young * root * g->overlap * g->overlap;
-      const double s_t = 8 * c.effective_shear * root;
-      if (s_t > 0) e += 0.5 * dot(h.tangential, h.tangential) / s_t;
-    } else {
-      e = 0.5 * c.normal_stiffness * g->overlap * g->overlap +
-          0.5 * c.tangential_stiffness * dot(h.tangential, h.tangential);
-    }
-    spring_energy_[p] = e + 0.5 * c.rolling_stiffness * dot(h.rolling, h.rolling);
   }
   // Each sphere gathers gravity and its pairs' loads in pair order (thread-count independent).
 #pragma omp parallel for schedule(static) if (n > 1024)
@@ -371,8 +364,26 @@ double DemSystem::potential_energy() const {
 }
 
 double DemSystem::elastic_energy() const {
+  // 1/2 K_n delta^2 (Hertz: (8/15) Y* sqrt(R*) delta^(5/2)), 1/2 K_t xi^2 (Hertz: |f|^2 /
+  // (2 S_t)), 1/2 K_r xi_r^2, over the current contacts in pair order.
   double e = 0;
-  for (double s : spring_energy_) e += s;
+  for (std::size_t p = 0; p < pairs_.size(); ++p) {
+    if (!touching_[p]) continue;
+    const auto g = geometry(pairs_[p]);
+    if (!g) continue;
+    const PairConstants c = constants(pairs_[p].i, pairs_[p].j);
+    const ContactHistory& h = history_[p];
+    if (c.model == NormalModel::hertz) {
+      const double root = std::sqrt(c.effective_radius * g->overlap);
+      e += 8.0 / 15.0 * c.effective_young * root * g->overlap * g->overlap;
+      const double s_t = 8 * c.effective_shear * root;
+      if (s_t > 0) e += 0.5 * dot(h.tangential, h.tangential) / s_t;
+    } else {
+      e += 0.5 * c.normal_stiffness * g->overlap * g->overlap +
+           0.5 * c.tangential_stiffness * dot(h.tangential, h.tangential);
+    }
+    e += 0.5 * c.rolling_stiffness * dot(h.rolling, h.rolling);
+  }
   return e;
 }
 

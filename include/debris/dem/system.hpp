@@ -7,6 +7,7 @@
 // Verlet steps of 0.1 sqrt(m_min / K_n) (linear) or t_c / 40 (Hertz).
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "debris/dem/bodies.hpp"
@@ -65,7 +66,9 @@ class DemSystem {
   void compute_loads(double dt);
   void wrap(Vec3& x) const;
   Vec3 separation(const Vec3& a, const Vec3& b) const;  // a - b, minimum image
+  // The pair's constants: the model's (base_) with the pair's m_e, R* and G_n.
   PairConstants constants(std::uint32_t i, std::uint32_t j) const;
+  std::optional<ContactGeometry> geometry(const Pair& pair) const;
 
   DemConfig config_;
   SphereSet spheres_;
@@ -74,11 +77,11 @@ class DemSystem {
   long builds_ = 0;
   // The candidate pairs, sorted by (i, j), with their constants, histories and last loads.
   std::vector<Pair> pairs_;
-  std::vector<PairConstants> constants_;
+  PairConstants base_;
+  double restitution_factor_ = 0;  // 2 |ln e| / sqrt(pi^2 + ln^2 e)
   std::vector<ContactHistory> history_;
   std::vector<unsigned char> touching_;
   std::vector<ContactResult> loads_;
-  std::vector<double> spring_energy_;
   // Per sphere, its pairs in order: pair index * 2 + (0 if the sphere is i, 1 if it is j).
   std::vector<long> pair_start_, pair_entry_;
 };
