@@ -48,13 +48,22 @@ Quaternion rotate(const Quaternion& q, const Vec3& w, double dt) {
   return p;
 }
 
+namespace {
+
+// v += dt/2 F/m, w += dt/2 T/I (section 9.4).
+void half_kick(SphereSet& s, long i, double dt) {
+  s.velocity[i] += (0.5 * dt / s.mass[i]) * s.force[i];
+  s.angular_velocity[i] += (0.5 * dt / s.inertia[i]) * s.torque[i];
+}
+
+}  // namespace
+
 void first_half_step(SphereSet& s, double dt) {
   const long n = static_cast<long>(s.size());
 #pragma omp parallel for schedule(static) if (n > 1024)
   for (long i = 0; i < n; ++i) {
     if (s.fixed[i]) continue;
-    s.velocity[i] += (0.5 * dt / s.mass[i]) * s.force[i];
-    s.angular_velocity[i] += (0.5 * dt / s.inertia[i]) * s.torque[i];
+    half_kick(s, i, dt);
     s.position[i] += dt * s.velocity[i];
     s.orientation[i] = rotate(s.orientation[i], s.angular_velocity[i], dt);
   }
@@ -64,9 +73,7 @@ void second_half_step(SphereSet& s, double dt) {
   const long n = static_cast<long>(s.size());
 #pragma omp parallel for schedule(static) if (n > 1024)
   for (long i = 0; i < n; ++i) {
-    if (s.fixed[i]) continue;
-    s.velocity[i] += (0.5 * dt / s.mass[i]) * s.force[i];
-    s.angular_velocity[i] += (0.5 * dt / s.inertia[i]) * s.torque[i];
+    if (!s.fixed[i]) half_kick(s, i, dt);
   }
 }
 
