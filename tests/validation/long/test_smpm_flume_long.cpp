@@ -161,7 +161,9 @@ void run_variant(const Variant& v) {
   EXPECT_GT(diagnostic(s, "centroid_x"), 0.077);  // it slides downslope
   // The release bound is derived for beta = 1 (the energy 1/2 h u^2 is then the flux's own);
   // with beta > 1 thin fronts run faster: measured 3.45 m/s at beta = 5/4 against 3.31.
-  if (v.beta == 1.0) EXPECT_LE(max_speed, speed_bound);
+  if (v.beta == 1.0) {
+    EXPECT_LE(max_speed, speed_bound);
+  }
 }
 
 TEST(SmpmFlumeLong, SlipWallsConstantK) {
