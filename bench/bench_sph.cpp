@@ -74,18 +74,14 @@ void BM_Step(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_ForceEvaluation)
-    ->Args({100, 1})
-    ->Args({100, 2})
-    ->Args({1000, 1})
-    ->Args({1000, 2})
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK(BM_Step)
-    ->Args({100, 1})
-    ->Args({100, 2})
-    ->Args({1000, 1})
-    ->Args({1000, 2})
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+// About 1e5 and 1e6 particles (thousands), on 1 and 2 threads.
+void dam_break_sizes(benchmark::internal::Benchmark* b) {
+  for (int thousands : {100, 1000}) {
+    for (int threads : {1, 2}) b->Args({thousands, threads});
+  }
+  b->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
+BENCHMARK(BM_ForceEvaluation)->Apply(dam_break_sizes);
+BENCHMARK(BM_Step)->Apply(dam_break_sizes);
 BENCHMARK_MAIN();
