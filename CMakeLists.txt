@@ -68,7 +68,7 @@ if(DEBRIS_HAVE_MARCH_NATIVE)
   list(APPEND DEBRIS_HOT_FLAGS -march=native)
 endif()
 file(GLOB DEBRIS_SPH_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/sph/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/src/dem/*.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/dem/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/coupling/*.cpp)
 set_source_files_properties(${DEBRIS_SPH_SRCS} PROPERTIES COMPILE_OPTIONS "${DEBRIS_HOT_FLAGS}")
 
 # --- the daemon, the client library and the CLI --------------------------------------

@@ -33,6 +33,12 @@ void SphereSet::reset_loads(const Vec3& gravity) {
   }
 }
 
+Vec3 to_world(const Quaternion& q, const Vec3& r) {
+  const Vec3 v{q[1], q[2], q[3]};
+  const Vec3 t = 2.0 * cross(v, r);  // Q r = r + w t + v x t, t = 2 v x r
+  return r + q[0] * t + cross(v, t);
+}
+
 Quaternion rotate(const Quaternion& q, const Vec3& w, double dt) {
   const double speed = norm(w);
   if (!(speed > 0)) return q;

@@ -22,13 +22,14 @@ bool finite_positive(double v) { return v > 0 && std::isfinite(v); }
 
 DemSystem::DemSystem(const DemConfig& config, SphereSet spheres, std::vector<PlaneWall> walls)
     : config_(config), spheres_(std::move(spheres)), walls_(std::move(walls)) {
-  if (config_.model == NormalModel::linear && !finite_positive(config_.normal_stiffness))
-    invalid("normal_stiffness must be finite and > 0");
+  if (config_.model == NormalModel::linear &&
+      !(config_.normal_stiffness >= 0 && std::isfinite(config_.normal_stiffness)))
+    invalid("normal_stiffness must be finite and >= 0 (0: from impact_speed)");
+  if (!finite_positive(config_.impact_speed)) invalid("impact_speed must be finite and > 0");
   if (config_.model == NormalModel::hertz) {
     if (!finite_positive(config_.young_modulus)) invalid("young_modulus must be finite and > 0");
     if (!(config_.poisson_ratio >= 0 && config_.poisson_ratio < 0.5))
       invalid("poisson_ratio must be in [0, 0.5)");
-    if (!finite_positive(config_.impact_speed)) invalid("impact_speed must be finite and > 0");
   }
   if (!(config_.restitution > 0 && config_.restitution <= 1))
     invalid("restitution must be in (0, 1]");
@@ -46,6 +47,12 @@ DemSystem::DemSystem(const DemConfig& config, SphereSet spheres, std::vector<Pla
     m_min = std::min(m_min, spheres_.mass[i]);
     r_min = std::min(r_min, spheres_.radius[i]);
     r_max = std::max(r_max, spheres_.radius[i]);
+  }
+  if (config_.model == NormalModel::linear && config_.normal_stiffness == 0 &&
+      spheres_.size() > 0) {
+    // K_n = m_e (v_imp / (0.01 R*))^2 for two of the lightest, smallest spheres (section 9.2)
+    const double m_e = 0.5 * m_min, r_e = 0.5 * r_min, v = config_.impact_speed / (0.01 * r_e);
+    config_.normal_stiffness = m_e * v * v;
   }
   skin_ = config_.skin > 0 ? config_.skin : 0.2 * r_min;  // a tenth of the smallest diameter
   for (int a = 0; a < 3; ++a) {
@@ -306,6 +313,10 @@ void DemSystem::compute_loads(double dt) {
       continue;
     }
     Vec3 force = spheres_.mass[i] * config_.gravity, torque{};
+    if (!external_force_.empty()) {
+      force += external_force_[i];
+      torque += external_torque_[i];
+    }
     for (long k = pair_start_[i]; k < pair_start_[i + 1]; ++k) {
       const ContactResult& r = loads_[pair_entry_[k] / 2];
       if (pair_entry_[k] % 2 == 0) {
@@ -337,6 +348,24 @@ void DemSystem::advance(double dt) {
   compute_loads(dt);
   second_half_step(spheres_, dt);
   time_ += dt;
+}
+
+void DemSystem::set_external_loads(const std::vector<Vec3>& force,
+                                   const std::vector<Vec3>& torque) {
+  if (force.size() != spheres_.size() || torque.size() != spheres_.size())
+    invalid("external loads: one force and one torque per sphere");
+  if (external_force_.empty()) {
+    external_force_.assign(spheres_.size(), Vec3{});
+    external_torque_.assign(spheres_.size(), Vec3{});
+  }
+  for (std::size_t i = 0; i < spheres_.size(); ++i) {
+    if (!spheres_.fixed[i]) {  // the held loads change: so do the current ones
+      spheres_.force[i] += force[i] - external_force_[i];
+      spheres_.torque[i] += torque[i] - external_torque_[i];
+    }
+    external_force_[i] = force[i];
+    external_torque_[i] = torque[i];
+  }
 }
 
 long DemSystem::contact_count() const {

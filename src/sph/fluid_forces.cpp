@@ -46,10 +46,9 @@ inline double fixed_order_sum(const double* __restrict t, int n) {
 template <typename Kernel, bool kDiffusion, bool kLaminar>
 struct FluidLoop {
   const GridGeometry& grid;
-  ParticleSet& f;
+  const ParticleSet& f;
   const CellRanges& fluid_cells;
-  const MarkerSet& m;
-  const CellRanges& marker_cells;
+  MarkerCells walls, bodies;
   const FluidForceParameters& p;
   Kernel kernel;
   double support2, eta2, mu_sum;
@@ -130,47 +129,69 @@ struct FluidLoop {
     return {ax, ay, az, continuity, diffusion, count};
   }
 
-  // Fluid-marker pairs (section 5): continuity with the wall's velocity, pressure with the
-  // extrapolated p_k and rho_k, m_k = rho_k V_k; viscous terms with the ghost velocity for
-  // no-slip walls, none (laminar) and the wall velocity (artificial) for free slip.
-  void marker_pairs(long i, CellCandidates& c, Accumulator& acc) const {
+  // What particle i needs of itself for its marker pairs.
+  struct MarkerSide {
+    double vx, vy, vz, density, sound_speed, p_rho2;
+  };
+  MarkerSide marker_side(long i) const {
+    const double rho_i = f.density[i];
+    return {f.vx[i], f.vy[i], f.vz[i], rho_i, f.sound_speed[i], f.pressure[i] / (rho_i * rho_i)};
+  }
+
+  struct MarkerTerm {
+    double ax, ay, az, continuity;
+  };
+  // Particle i's terms from marker k at x_ik = (dx, dy, dz), r^2 = r2 (sections 5, 10.2):
+  // continuity with the wall's velocity, pressure with the extrapolated p_k and rho_k, m_k =
+  // rho_k V_k; viscous terms with the ghost velocity for no-slip walls, none (laminar) and the
+  // wall velocity (artificial) for free slip. The one function for the particle's gather and
+  // the marker's reaction, so that they cancel pair by pair.
+  MarkerTerm marker_term(const MarkerSet& m, std::uint32_t k, const MarkerSide& i, double dx,
+                         double dy, double dz, double r2) const {
+    const double fr = kernel.gradient_factor(std::sqrt(r2));
+    const double wall_dot_x =
+        (i.vx - m.wall_vx[k]) * dx + (i.vy - m.wall_vy[k]) * dy + (i.vz - m.wall_vz[k]) * dz;
+    MarkerTerm t{0, 0, 0, continuity_term(m.volume[k], wall_dot_x, fr)};
+    const bool no_slip = p.no_slip_walls;
+    const double gvx = no_slip ? m.ghost_vx[k] : m.wall_vx[k];
+    const double gvy = no_slip ? m.ghost_vy[k] : m.wall_vy[k];
+    const double gvz = no_slip ? m.ghost_vz[k] : m.wall_vz[k];
+    const double dvx = i.vx - gvx, dvy = i.vy - gvy, dvz = i.vz - gvz;
+    const double v_dot_x = dvx * dx + dvy * dy + dvz * dz;
+    const double rho_k = m.density[k], m_k = rho_k * m.volume[k];
+    const double pi_ik =
+        artificial_viscosity(v_dot_x, r2, eta2, p.h, 0.5 * (i.sound_speed + m.sound_speed[k]),
+                             0.5 * (i.density + rho_k), p.alpha, p.beta);
+    const double fp = pressure_factor(m_k, i.p_rho2, m.pressure[k] / (rho_k * rho_k), pi_ik, fr);
+    t.ax = fp * dx;
+    t.ay = fp * dy;
+    t.az = fp * dz;
+    if constexpr (kLaminar) {
+      if (no_slip) {
+        const double fv = morris_viscosity_factor(m_k, mu_sum, i.density, rho_k, fr, r2, eta2);
+        t.ax += fv * dvx;
+        t.ay += fv * dvy;
+        t.az += fv * dvz;
+      }
+    }
+    return t;
+  }
+
+  // Particle i's pairs with the markers of one set, packed in c.
+  void marker_pairs(long i, CellCandidates& c, const MarkerSet& m, Accumulator& acc) const {
     if (c.count == 0) return;
     const double xi = f.x[i], yi = f.y[i], zi = f.z[i];
     c.select(xi, yi, zi, support2, ~std::uint32_t{0});
-    const double vxi = f.vx[i], vyi = f.vy[i], vzi = f.vz[i];
-    const double rho_i = f.density[i], c_i = f.sound_speed[i];
-    const double p_rho2_i = f.pressure[i] / (rho_i * rho_i);
-    const bool no_slip = p.no_slip_walls;
+    const MarkerSide side = marker_side(i);
     double ax = 0, ay = 0, az = 0, continuity = 0;
     for (int n = 0; n < c.hits; ++n) {
       const std::uint32_t h = c.hit[n];
-      const std::uint32_t k = c.j[h];
-      const double dx = xi - c.x[h], dy = yi - c.y[h], dz = zi - c.z[h], r2 = c.r2[h];
-      const double fr = kernel.gradient_factor(std::sqrt(r2));
-      const double wall_dot_x =
-          (vxi - m.wall_vx[k]) * dx + (vyi - m.wall_vy[k]) * dy + (vzi - m.wall_vz[k]) * dz;
-      continuity += continuity_term(m.volume[k], wall_dot_x, fr);
-      const double gvx = no_slip ? m.ghost_vx[k] : m.wall_vx[k];
-      const double gvy = no_slip ? m.ghost_vy[k] : m.wall_vy[k];
-      const double gvz = no_slip ? m.ghost_vz[k] : m.wall_vz[k];
-      const double dvx = vxi - gvx, dvy = vyi - gvy, dvz = vzi - gvz;
-      const double v_dot_x = dvx * dx + dvy * dy + dvz * dz;
-      const double rho_k = m.density[k], m_k = rho_k * m.volume[k];
-      const double pi_ik =
-          artificial_viscosity(v_dot_x, r2, eta2, p.h, 0.5 * (c_i + m.sound_speed[k]),
-                               0.5 * (rho_i + rho_k), p.alpha, p.beta);
-      const double fp = pressure_factor(m_k, p_rho2_i, m.pressure[k] / (rho_k * rho_k), pi_ik, fr);
-      ax += fp * dx;
-      ay += fp * dy;
-      az += fp * dz;
-      if constexpr (kLaminar) {
-        if (no_slip) {
-          const double fv = morris_viscosity_factor(m_k, mu_sum, rho_i, rho_k, fr, r2, eta2);
-          ax += fv * dvx;
-          ay += fv * dvy;
-          az += fv * dvz;
-        }
-      }
+      const MarkerTerm t =
+          marker_term(m, c.j[h], side, xi - c.x[h], yi - c.y[h], zi - c.z[h], c.r2[h]);
+      ax += t.ax;
+      ay += t.ay;
+      az += t.az;
+      continuity += t.continuity;
     }
     acc.ax += ax;
     acc.ay += ay;
@@ -179,7 +200,43 @@ struct FluidLoop {
     acc.pairs += c.hits;
   }
 
-  long run() const {
+  // f_k = -sum_i m_i a_ik for every marker k of `set`, its fluid neighbours gathered in packing
+  // order (section 10.2).
+  void reactions(MarkerCells set, double* force_x, double* force_y, double* force_z) const {
+    const MarkerSet& m = *set.markers;
+    const std::vector<long> first = cell_groups(grid, m.cell);
+    const long groups = static_cast<long>(first.size()) - 1;
+#pragma omp parallel
+    {
+      CellCandidates c;
+#pragma omp for schedule(dynamic, 16)
+      for (long group = 0; group < groups; ++group) {
+        const long b = first[group], e = first[group + 1];
+        std::array<double, 3> lo, hi;
+        bounding_box(m.x.data(), m.y.data(), m.z.data(), b, e, lo, hi);
+        c.pack(grid, fluid_cells, f.x.data(), f.y.data(), f.z.data(), lo, hi, p.fluid_reach);
+        for (long k = b; k < e; ++k) {
+          const double xk = m.x[k], yk = m.y[k], zk = m.z[k];
+          c.select(xk, yk, zk, support2, ~std::uint32_t{0});
+          double fx = 0, fy = 0, fz = 0;
+          for (int n = 0; n < c.hits; ++n) {
+            const std::uint32_t h = c.hit[n], i = c.j[h];
+            const MarkerTerm t = marker_term(m, static_cast<std::uint32_t>(k), marker_side(i),
+                                             c.x[h] - xk, c.y[h] - yk, c.z[h] - zk, c.r2[h]);
+            fx -= f.mass[i] * t.ax;
+            fy -= f.mass[i] * t.ay;
+            fz -= f.mass[i] * t.az;
+          }
+          force_x[k] = fx;
+          force_y[k] = fy;
+          force_z[k] = fz;
+        }
+      }
+    }
+  }
+
+  // Writes each particle's rates to `out` (the set the loop reads, given writable).
+  long run(ParticleSet& out) const {
     const long n = static_cast<long>(f.size());
     // Groups of kGroup cells along x (contiguous in the sorted set) share their candidates.
     const long nx = grid.cells[0], groups_per_row = (nx + kGroup - 1) / kGroup;
@@ -196,7 +253,7 @@ struct FluidLoop {
     long pairs = 0;
 #pragma omp parallel reduction(+ : pairs)
     {
-      CellCandidates fluid, walls;
+      CellCandidates fluid, wall_markers, body_markers;
       PairTerms terms;
       // One cell of the sorted set at a time: its particles share the packed candidates. Each
       // particle's sums run in packing order, whatever thread takes the cell.
@@ -207,23 +264,23 @@ struct FluidLoop {
         const long last = std::min(first + kGroup, (row + 1) * nx);
         const long b = fluid_cells.start[first], e = fluid_cells.start[last];
         if (b == e) continue;
-        std::array<double, 3> lo = {f.x[b], f.y[b], f.z[b]}, hi = lo;
-        for (long i = b + 1; i < e; ++i) {
-          lo = {std::min(lo[0], f.x[i]), std::min(lo[1], f.y[i]), std::min(lo[2], f.z[i])};
-          hi = {std::max(hi[0], f.x[i]), std::max(hi[1], f.y[i]), std::max(hi[2], f.z[i])};
-        }
+        std::array<double, 3> lo, hi;
+        bounding_box(f.x.data(), f.y.data(), f.z.data(), b, e, lo, hi);
         fluid.pack(grid, fluid_cells, f.x.data(), f.y.data(), f.z.data(), lo, hi, p.fluid_reach);
-        walls.count = 0;
-        if (m.size() > 0) {
-          walls.pack(grid, marker_cells, m.x.data(), m.y.data(), m.z.data(), lo, hi, support);
+        for (auto [set, c] : {std::pair{walls, &wall_markers}, std::pair{bodies, &body_markers}}) {
+          c->count = 0;
+          if (set.empty()) continue;
+          const MarkerSet& m = *set.markers;
+          c->pack(grid, *set.cells, m.x.data(), m.y.data(), m.z.data(), lo, hi, support);
         }
         for (long i = b; i < e; ++i) {
           Accumulator acc = fluid_pairs(i, fluid, terms, inv_rho.data(), p_rho2.data());
-          marker_pairs(i, walls, acc);
-          f.density_rate[i] = f.density[i] * acc.continuity + diffusion_scale * acc.diffusion;
-          f.ax[i] = acc.ax + p.gravity[0];
-          f.ay[i] = acc.ay + p.gravity[1];
-          f.az[i] = acc.az + p.gravity[2];
+          if (!walls.empty()) marker_pairs(i, wall_markers, *walls.markers, acc);
+          if (!bodies.empty()) marker_pairs(i, body_markers, *bodies.markers, acc);
+          out.density_rate[i] = f.density[i] * acc.continuity + diffusion_scale * acc.diffusion;
+          out.ax[i] = acc.ax + p.gravity[0];
+          out.ay[i] = acc.ay + p.gravity[1];
+          out.az[i] = acc.az + p.gravity[2];
           pairs += acc.pairs;
         }
       }
@@ -232,40 +289,63 @@ struct FluidLoop {
   }
 };
 
-template <typename Kernel, bool kDiffusion, bool kLaminar>
-long run_loop(const GridGeometry& grid, ParticleSet& fluid, const CellRanges& fluid_cells,
-              const MarkerSet& markers, const CellRanges& marker_cells,
-              const FluidForceParameters& p) {
+// The loop for the given kernel and options (template parameters, no per-pair branches on
+// them); `body` runs it.
+template <typename Kernel, bool kDiffusion, bool kLaminar, typename Body>
+auto with_loop(const GridGeometry& grid, const ParticleSet& fluid, const CellRanges& fluid_cells,
+               MarkerCells walls, MarkerCells bodies, const FluidForceParameters& p, Body&& body) {
   // eta^2 = 0.01 h^2 (notation of physics/sph-dem.md); mu_i + mu_j = 2 mu for one fluid.
-  const FluidLoop<Kernel, kDiffusion, kLaminar> loop{
-      grid, fluid,       fluid_cells,     markers,          marker_cells,
-      p,    Kernel(p.h), 4.0 * p.h * p.h, 0.01 * p.h * p.h, 2.0 * p.viscosity};
-  return loop.run();
+  const FluidLoop<Kernel, kDiffusion, kLaminar> loop{grid,
+                                                     fluid,
+                                                     fluid_cells,
+                                                     walls,
+                                                     bodies,
+                                                     p,
+                                                     Kernel(p.h),
+                                                     4.0 * p.h * p.h,
+                                                     0.01 * p.h * p.h,
+                                                     2.0 * p.viscosity};
+  return body(loop);
 }
 
-template <typename Kernel>
-long dispatch_options(const GridGeometry& grid, ParticleSet& fluid, const CellRanges& fluid_cells,
-                      const MarkerSet& markers, const CellRanges& marker_cells,
-                      const FluidForceParameters& p) {
+template <typename Body>
+auto dispatch(const GridGeometry& grid, const ParticleSet& fluid, const CellRanges& fluid_cells,
+              MarkerCells walls, MarkerCells bodies, const FluidForceParameters& p, Body&& body) {
   const bool diffusion = p.delta > 0, laminar = p.viscosity > 0;
-  if (diffusion && laminar)
-    return run_loop<Kernel, true, true>(grid, fluid, fluid_cells, markers, marker_cells, p);
-  if (diffusion)
-    return run_loop<Kernel, true, false>(grid, fluid, fluid_cells, markers, marker_cells, p);
-  if (laminar)
-    return run_loop<Kernel, false, true>(grid, fluid, fluid_cells, markers, marker_cells, p);
-  return run_loop<Kernel, false, false>(grid, fluid, fluid_cells, markers, marker_cells, p);
+  const auto options = [&]<typename Kernel>() {
+    if (diffusion && laminar)
+      return with_loop<Kernel, true, true>(grid, fluid, fluid_cells, walls, bodies, p, body);
+    if (diffusion)
+      return with_loop<Kernel, true, false>(grid, fluid, fluid_cells, walls, bodies, p, body);
+    if (laminar)
+      return with_loop<Kernel, false, true>(grid, fluid, fluid_cells, walls, bodies, p, body);
+    return with_loop<Kernel, false, false>(grid, fluid, fluid_cells, walls, bodies, p, body);
+  };
+  if (p.kernel == KernelType::wendland_c2) return options.template operator()<WendlandC2>();
+  return options.template operator()<CubicSpline>();
 }
 
 }  // namespace
 
 long fluid_forces(const GridGeometry& grid, ParticleSet& fluid, const CellRanges& fluid_cells,
-                  const MarkerSet& markers, const CellRanges& marker_cells,
-                  const FluidForceParameters& p) {
-  if (p.kernel == KernelType::wendland_c2) {
-    return dispatch_options<WendlandC2>(grid, fluid, fluid_cells, markers, marker_cells, p);
-  }
-  return dispatch_options<CubicSpline>(grid, fluid, fluid_cells, markers, marker_cells, p);
+                  MarkerCells walls, MarkerCells bodies, const FluidForceParameters& p) {
+  return dispatch(grid, fluid, fluid_cells, walls, bodies, p,
+                  [&](const auto& loop) { return loop.run(fluid); });
+}
+
+void marker_reactions(const GridGeometry& grid, const ParticleSet& fluid,
+                      const CellRanges& fluid_cells, MarkerCells markers,
+                      const FluidForceParameters& p, std::vector<double>& force_x,
+                      std::vector<double>& force_y, std::vector<double>& force_z) {
+  const std::size_t n = markers.empty() ? 0 : markers.markers->size();
+  force_x.assign(n, 0.0);
+  force_y.assign(n, 0.0);
+  force_z.assign(n, 0.0);
+  if (n == 0) return;
+  dispatch(grid, fluid, fluid_cells, {}, markers, p, [&](const auto& loop) {
+    loop.reactions(markers, force_x.data(), force_y.data(), force_z.data());
+    return 0;
+  });
 }
 
 }  // namespace debris::sph

@@ -104,6 +104,10 @@ std::size_t MarkerSet::add(double px, double py, double pz, double v) {
   return k;
 }
 
+void MarkerSet::resize(std::size_t n) {
+  for_each_marker_array(*this, [n](auto& a) { a.resize(n); });
+}
+
 void MarkerSet::shrink_to_fit() {
   for_each_marker_array(*this, [](auto& a) { a.shrink_to_fit(); });
 }

@@ -15,6 +15,12 @@
 #include "debris/sph/walls.hpp"
 
 namespace debris::sph {
+
+// Vec3 arithmetic for the boulders (std::array: no argument-dependent lookup).
+using dem::operator+;
+using dem::operator-;
+using dem::operator*;
+using dem::operator+=;
 namespace {
 
 [[noreturn]] void invalid(const std::string& what) { throw std::invalid_argument("SPH: " + what); }
@@ -57,7 +63,8 @@ GridGeometry neighbour_grid(const Config& c, const MarkerSet& markers) {
                             support * (1.0 + 0.5 * c.numerics.skin));
 }
 
-ParticleSolver::ParticleSolver(const Config& config, ParticleSet fluid, MarkerSet markers)
+ParticleSolver::ParticleSolver(const Config& config, ParticleSet fluid, MarkerSet markers,
+                               Boulders boulders)
     : config_(validated(config)),
       h_(config.numerics.h_over_dx * config.spacing),
       eos_(config.fluid.reference_density, config.fluid.sound_speed, config.fluid.gamma,
@@ -92,6 +99,7 @@ ParticleSolver::ParticleSolver(const Config& config, ParticleSet fluid, MarkerSe
   markers_.permute(order);
   markers_.cell.swap(cells);
   markers_.shrink_to_fit();
+  if (boulders.spheres.size() > 0) add_boulders(std::move(boulders));
   wrap_periodic();
   remove_escaped();
   fluid_.shrink_to_fit();
@@ -99,10 +107,89 @@ ParticleSolver::ParticleSolver(const Config& config, ParticleSet fluid, MarkerSe
   evaluate_forces();
 }
 
+ParticleSolver::~ParticleSolver() = default;
+
+void ParticleSolver::add_boulders(Boulders boulders) {
+  dem::DemConfig d = boulders.contacts;
+  d.gravity = config_.gravity;
+  d.periodic = config_.periodic;
+  d.box_lower = config_.domain.lower;
+  d.box_upper = config_.domain.upper;
+  const dem::SphereSet& s = boulders.spheres;
+  const double dx = config_.spacing;
+  // Markers down to >= 2h below the surface (section 10.2): ceil(2h/dx) layers.
+  const int layers = static_cast<int>(std::ceil(2.0 * h_ / dx - 1e-9));
+  for (std::size_t b = 0; b < s.size(); ++b) {
+    // Resolved coupling needs a body of at least 2h (section 10.1).
+    if (!(2 * s.radius[b] >= 2 * h_)) {
+      invalid("boulder " + std::to_string(b) + ": diameter " + std::to_string(2 * s.radius[b]) +
+              " m is below 2h = " + std::to_string(2 * h_) +
+              " m, too small to resolve (refine spacing)");
+    }
+    boulder_markers_.add_body(static_cast<std::uint32_t>(b),
+                              coupling::sphere_marker_offsets(s.position[b], s.radius[b], dx,
+                                                              layers, boulders.lattice_point),
+                              dx * dx * dx);
+  }
+  // The boulders displace the fluid: particles inside a sphere are dropped.
+  std::size_t displaced = 0;
+  for (std::size_t i = 0; i < fluid_.size(); ++i) {
+    for (std::size_t b = 0; b < s.size(); ++b) {
+      const dem::Vec3 r = dem::Vec3{fluid_.x[i], fluid_.y[i], fluid_.z[i]} - s.position[b];
+      if (dem::norm(r) < s.radius[b]) {
+        fluid_.flags[i] |= flag_remove;
+        ++displaced;
+        break;
+      }
+    }
+  }
+  if (displaced > 0) fluid_.remove_flagged();
+  dem_ =
+      std::make_unique<dem::DemSystem>(d, std::move(boulders.spheres), std::move(boulders.walls));
+  boulder_acceleration_.assign(dem_->spheres().size(), dem::Vec3{});
+  boulder_angular_acceleration_.assign(dem_->spheres().size(), dem::Vec3{});
+  place_boulder_markers(0.0);
+}
+
+void ParticleSolver::place_boulder_markers(double ahead) {
+  const dem::SphereSet& s = dem_->spheres();
+  std::vector<coupling::BodyPose> poses(s.size());
+  for (std::size_t b = 0; b < s.size(); ++b) {
+    // X + ahead V, q rotated by ahead w (the predictor's drift, section 11)
+    poses[b] = {s.position[b] + ahead * s.velocity[b],
+                s.velocity[b],
+                s.angular_velocity[b],
+                boulder_acceleration_[b],
+                boulder_angular_acceleration_[b],
+                dem::rotate(s.orientation[b], s.angular_velocity[b], ahead)};
+  }
+  boulder_markers_.place(grid_, poses);
+}
+
+void ParticleSolver::advance_boulders(double dt) {
+  // The SPH loads of the half step, held over the DEM sub-steps (sections 9.4, 10.4).
+  dem_->set_external_loads(boulder_force_, boulder_torque_);
+  const std::vector<dem::Vec3> v0 = dem_->spheres().velocity;
+  const std::vector<dem::Vec3> w0 = dem_->spheres().angular_velocity;
+  // N_sub = ceil(dt_SPH / dt_DEM) (section 9.4)
+  const long n_sub = std::max(1L, static_cast<long>(std::ceil(dt / dem_->stable_time_step())));
+  for (long k = 0; k < n_sub; ++k) dem_->advance(dt / static_cast<double>(n_sub));
+  dem_steps_ += n_sub;
+  const dem::SphereSet& s = dem_->spheres();
+  for (std::size_t b = 0; b < s.size(); ++b) {
+    boulder_acceleration_[b] = (1.0 / dt) * (s.velocity[b] - v0[b]);
+    boulder_angular_acceleration_[b] = (1.0 / dt) * (s.angular_velocity[b] - w0[b]);
+  }
+}
+
 std::string ParticleSolver::summary() const {
-  return "particles/sph " + std::to_string(fluid_.size()) + " fluid particles, " +
-         std::to_string(markers_.size()) +
-         " wall markers, dx = " + std::to_string(config_.spacing) + " m";
+  std::string s = "particles/sph " + std::to_string(fluid_.size()) + " fluid particles, " +
+                  std::to_string(markers_.size()) + " wall markers, ";
+  if (dem_) {
+    s += std::to_string(dem_->spheres().size()) + " boulders (" +
+         std::to_string(boulder_markers_.size()) + " markers), ";
+  }
+  return s + "dx = " + std::to_string(config_.spacing) + " m";
 }
 
 void ParticleSolver::sort_particles() {
@@ -178,9 +265,24 @@ void ParticleSolver::evaluate_forces() {
     extrapolate_to_markers(grid_, fluid_, fluid_cells_, markers_, config_.numerics.kernel, h_,
                            support + drift_, eos_, config_.gravity);
   }
+  sph::MarkerSet& bodies = boulder_markers_.markers();
+  if (bodies.size() > 0) {
+    extrapolate_to_markers(grid_, fluid_, fluid_cells_, bodies, config_.numerics.kernel, h_,
+                           support + drift_, eos_, config_.gravity,
+                           boulder_markers_.acceleration());
+  }
+  const MarkerCells walls{&markers_, &marker_cells_},
+      body_cells{&bodies, &boulder_markers_.cells()};
   const auto start = std::chrono::steady_clock::now();
-  pairs_ = fluid_forces(grid_, fluid_, fluid_cells_, markers_, marker_cells_, force_parameters_);
+  pairs_ = fluid_forces(grid_, fluid_, fluid_cells_, walls, body_cells, force_parameters_);
   force_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (dem_) {
+    // The SPH loads on the boulders: the reactions of their marker pairs (section 10.1).
+    std::vector<double> fx, fy, fz;
+    marker_reactions(grid_, fluid_, fluid_cells_, body_cells, force_parameters_, fx, fy, fz);
+    boulder_markers_.body_loads(fx, fy, fz, dem_->spheres().size(), boulder_force_,
+                                boulder_torque_);
+  }
 }
 
 double ParticleSolver::max_speed() const {
@@ -203,6 +305,8 @@ ParticleSolver::TimeStepLimits ParticleSolver::time_step_limits() const {
     v2 = std::max(v2, squared_speed(fluid_.vx[i], fluid_.vy[i], fluid_.vz[i]));
     a2 = std::max(a2, squared_speed(fluid_.ax[i], fluid_.ay[i], fluid_.az[i]));
   }
+  // Marker speeds enter U_max, so that markers move < 0.33 dx per step (section 11).
+  v2 = std::max(v2, boulder_markers_.max_speed() * boulder_markers_.max_speed());
   const Numerics& num = config_.numerics;
   const double none = std::numeric_limits<double>::infinity();
   const double nu = force_parameters_.viscosity / config_.fluid.reference_density;
@@ -240,6 +344,7 @@ void ParticleSolver::advance(double dt) {
   }
   wrap_periodic();
   drift_ += half * speed_n;
+  if (dem_) place_boulder_markers(half);  // X^{n+1/2} = X^n + dt/2 V^n (section 11)
   evaluate_forces();
   // Corrector: v^{n+1} = v^n + dt a^{n+1/2}; x^{n+1} = x^{n+1/2} + dt/2 v^{n+1};
   // rho^{n+1} = rho^n (2 - eps)/(2 + eps), eps = -(D rho^{n+1/2}/rho^{n+1/2}) dt.
@@ -257,6 +362,10 @@ void ParticleSolver::advance(double dt) {
   wrap_periodic();
   remove_escaped();
   drift_ += half * max_speed();
+  if (dem_) {
+    advance_boulders(dt);  // the DEM sub-cycle over [t^n, t^{n+1}] from the state at n
+    place_boulder_markers(0.0);
+  }
   evaluate_forces();
   last_dt_ = dt;
   time_ += dt;
@@ -294,30 +403,55 @@ runtime::Diagnostics ParticleSolver::diagnostics() const {
     rho_max = std::max(rho_max, f.density[i]);
   }
   const TimeStepLimits limits = time_step_limits();
-  return {{"mass", mass},
-          {"fluid_particles", static_cast<double>(f.size())},
-          {"wall_markers", static_cast<double>(markers_.size())},
-          {"removed_particles", static_cast<double>(removed_count_)},
-          {"removed_mass", removed_mass_},
-          {"momentum_x", px},
-          {"momentum_y", py},
-          {"momentum_z", pz},
-          {"kinetic_energy", kinetic},
-          {"potential_energy", potential},
-          {"max_speed", std::sqrt(v2)},
-          // max |v| / c_0: above 0.1 the weak compressibility no longer holds (section 8).
-          {"max_mach", std::sqrt(v2) / eos_.reference_sound_speed()},
-          {"min_density_ratio", rho_min / rho0},
-          {"max_density_ratio", rho_max / rho0},
-          {"dt", last_dt_},
-          // The next step's limits (section 11): the smallest binds; inf where none applies.
-          {"dt_acoustic", limits.acoustic},
-          {"dt_viscous", limits.viscous},
-          {"dt_force", limits.force},
-          {"neighbours_per_particle", f.size() ? static_cast<double>(pairs_) / f.size() : 0.0},
-          // Pairs with r < 2h per second of the last interaction loop (section 13).
-          {"pair_interactions_per_second",
-           force_seconds_ > 0 ? static_cast<double>(pairs_) / force_seconds_ : 0.0}};
+  runtime::Diagnostics d = {
+      {"mass", mass},
+      {"fluid_particles", static_cast<double>(f.size())},
+      {"wall_markers", static_cast<double>(markers_.size())},
+      {"removed_particles", static_cast<double>(removed_count_)},
+      {"removed_mass", removed_mass_},
+      {"momentum_x", px},
+      {"momentum_y", py},
+      {"momentum_z", pz},
+      {"kinetic_energy", kinetic},
+      {"potential_energy", potential},
+      {"max_speed", std::sqrt(v2)},
+      // max |v| / c_0: above 0.1 the weak compressibility no longer holds (section 8).
+      {"max_mach", std::sqrt(v2) / eos_.reference_sound_speed()},
+      {"min_density_ratio", rho_min / rho0},
+      {"max_density_ratio", rho_max / rho0},
+      {"dt", last_dt_},
+      // The next step's limits (section 11): the smallest binds; inf where none applies.
+      {"dt_acoustic", limits.acoustic},
+      {"dt_viscous", limits.viscous},
+      {"dt_force", limits.force},
+      {"neighbours_per_particle", f.size() ? static_cast<double>(pairs_) / f.size() : 0.0},
+      // Pairs with r < 2h per second of the last interaction loop (section 13).
+      {"pair_interactions_per_second",
+       force_seconds_ > 0 ? static_cast<double>(pairs_) / force_seconds_ : 0.0}};
+  if (dem_) {
+    const dem::SphereSet& s = dem_->spheres();
+    dem::Vec3 momentum{}, sph_force{};
+    for (std::size_t b = 0; b < s.size(); ++b) {
+      momentum += s.mass[b] * s.velocity[b];
+      sph_force += boulder_force_[b];
+    }
+    const std::pair<std::string, double> boulders[] = {
+        {"boulders", static_cast<double>(s.size())},
+        {"boulder_markers", static_cast<double>(boulder_markers_.size())},
+        {"boulder_kinetic_energy", dem_->kinetic_energy()},
+        {"boulder_potential_energy", dem_->potential_energy()},
+        {"boulder_momentum_x", momentum[0]},
+        {"boulder_momentum_y", momentum[1]},
+        {"boulder_momentum_z", momentum[2]},
+        // The SPH force on all boulders (section 10.1), and the DEM contacts and sub-steps.
+        {"boulder_sph_force_x", sph_force[0]},
+        {"boulder_sph_force_y", sph_force[1]},
+        {"boulder_sph_force_z", sph_force[2]},
+        {"boulder_contacts", static_cast<double>(dem_->contact_count())},
+        {"dem_steps", static_cast<double>(dem_steps_)}};
+    d.insert(d.end(), std::begin(boulders), std::end(boulders));
+  }
+  return d;
 }
 
 std::string ParticleSolver::state_warning() const {
@@ -376,16 +510,38 @@ bool particle_ok(const ParticleSet& f, std::size_t i) {
          std::isfinite(f.density[i]) && f.density[i] > 0;
 }
 
+// Whether boulder b's position and velocities are finite.
+bool boulder_ok(const dem::SphereSet& s, std::size_t b) {
+  const dem::Vec3 sum = s.position[b] + s.velocity[b] + s.angular_velocity[b];
+  return std::isfinite(sum[0] + sum[1] + sum[2]);
+}
+
 }  // namespace
 
 bool ParticleSolver::state_is_finite() const {
   for (std::size_t i = 0; i < fluid_.size(); ++i) {
     if (!particle_ok(fluid_, i)) return false;
   }
+  if (dem_) {
+    for (std::size_t b = 0; b < dem_->spheres().size(); ++b) {
+      if (!boulder_ok(dem_->spheres(), b)) return false;
+    }
+  }
   return true;
 }
 
 std::string ParticleSolver::state_problem() const {
+  if (dem_) {
+    const dem::SphereSet& s = dem_->spheres();
+    for (std::size_t b = 0; b < s.size(); ++b) {
+      if (boulder_ok(s, b)) continue;
+      std::ostringstream o;
+      o << "boulder " << b << " at (" << s.position[b][0] << ", " << s.position[b][1] << ", "
+        << s.position[b][2] << ") m, velocity (" << s.velocity[b][0] << ", " << s.velocity[b][1]
+        << ", " << s.velocity[b][2] << ") m/s";
+      return o.str();
+    }
+  }
   const ParticleSet& f = fluid_;
   for (std::size_t i = 0; i < f.size(); ++i) {
     if (particle_ok(f, i)) continue;
@@ -399,7 +555,7 @@ std::string ParticleSolver::state_problem() const {
 }
 
 std::size_t ParticleSolver::bytes() const {
-  return fluid_.bytes() + markers_.bytes() +
+  return fluid_.bytes() + markers_.bytes() + boulder_markers_.bytes() +
          (fluid_cells_.start.capacity() + marker_cells_.start.capacity()) * sizeof(std::uint32_t);
 }
 

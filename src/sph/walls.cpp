@@ -15,7 +15,8 @@ namespace {
 template <typename Kernel>
 void extrapolate_one_marker(const ParticleSet& f, MarkerSet& m, const Kernel& kernel,
                             double support2, const TaitEquation& eos, std::array<double, 3> g,
-                            long k, CellCandidates& c) {
+                            const MarkerAcceleration& a, long k, CellCandidates& c) {
+  if (a.x) g = {g[0] - a.x[k], g[1] - a.y[k], g[2] - a.z[k]};  // g - a_k
   const double xk = m.x[k], yk = m.y[k], zk = m.z[k];
   c.select(xk, yk, zk, support2, ~std::uint32_t{0});
   const double* __restrict pressure = f.pressure.data();
@@ -57,18 +58,9 @@ void extrapolate_one_marker(const ParticleSet& f, MarkerSet& m, const Kernel& ke
 template <typename Kernel>
 void extrapolate(const GridGeometry& grid, const ParticleSet& f, const CellRanges& fluid_cells,
                  MarkerSet& m, const Kernel kernel, double support2, double reach,
-                 const TaitEquation& eos, std::array<double, 3> g) {
-  const long n = static_cast<long>(m.size());
-  // Groups of markers in 3 consecutive cells along x (the markers are sorted by cell) share
-  // their packed fluid candidates.
-  constexpr std::uint32_t kGroup = 3;
-  const std::uint32_t nx = static_cast<std::uint32_t>(grid.cells[0]);
-  const auto group_of = [&](std::uint32_t cell) { return cell / nx * nx + cell % nx / kGroup; };
-  std::vector<long> first;
-  for (long k = 0; k < n; ++k) {
-    if (k == 0 || group_of(m.cell[k]) != group_of(m.cell[k - 1])) first.push_back(k);
-  }
-  first.push_back(n);
+                 const TaitEquation& eos, std::array<double, 3> g, const MarkerAcceleration& a) {
+  // Markers in neighbouring cells share their packed fluid candidates.
+  const std::vector<long> first = cell_groups(grid, m.cell);
   const long groups = static_cast<long>(first.size()) - 1;
 #pragma omp parallel
   {
@@ -76,13 +68,10 @@ void extrapolate(const GridGeometry& grid, const ParticleSet& f, const CellRange
 #pragma omp for schedule(dynamic, 16)
     for (long group = 0; group < groups; ++group) {
       const long b = first[group], e = first[group + 1];
-      std::array<double, 3> lo = {m.x[b], m.y[b], m.z[b]}, hi = lo;
-      for (long k = b + 1; k < e; ++k) {
-        lo = {std::min(lo[0], m.x[k]), std::min(lo[1], m.y[k]), std::min(lo[2], m.z[k])};
-        hi = {std::max(hi[0], m.x[k]), std::max(hi[1], m.y[k]), std::max(hi[2], m.z[k])};
-      }
+      std::array<double, 3> lo, hi;
+      bounding_box(m.x.data(), m.y.data(), m.z.data(), b, e, lo, hi);
       c.pack(grid, fluid_cells, f.x.data(), f.y.data(), f.z.data(), lo, hi, reach);
-      for (long k = b; k < e; ++k) extrapolate_one_marker(f, m, kernel, support2, eos, g, k, c);
+      for (long k = b; k < e; ++k) extrapolate_one_marker(f, m, kernel, support2, eos, g, a, k, c);
     }
   }
 }
@@ -92,12 +81,14 @@ void extrapolate(const GridGeometry& grid, const ParticleSet& f, const CellRange
 void extrapolate_to_markers(const GridGeometry& grid, const ParticleSet& fluid,
                             const CellRanges& fluid_cells, MarkerSet& markers, KernelType kernel,
                             double h, double reach, const TaitEquation& eos,
-                            std::array<double, 3> gravity) {
+                            std::array<double, 3> gravity, MarkerAcceleration acceleration) {
   const double support2 = 4.0 * h * h;
   if (kernel == KernelType::wendland_c2) {
-    extrapolate(grid, fluid, fluid_cells, markers, WendlandC2(h), support2, reach, eos, gravity);
+    extrapolate(grid, fluid, fluid_cells, markers, WendlandC2(h), support2, reach, eos, gravity,
+                acceleration);
   } else {
-    extrapolate(grid, fluid, fluid_cells, markers, CubicSpline(h), support2, reach, eos, gravity);
+    extrapolate(grid, fluid, fluid_cells, markers, CubicSpline(h), support2, reach, eos, gravity,
+                acceleration);
   }
 }
 

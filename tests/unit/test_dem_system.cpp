@@ -78,9 +78,42 @@ TEST(DemSystem, APileComesToRestWithNoEnergyGain) {
   }
 }
 
+// Without a stiffness the linear contact takes section 9.2's default, K_n = m_e (v_imp /
+// (0.01 R*))^2: an elastic head-on impact at v_imp then peaks at an overlap of 1% of R*
+// (v_imp sqrt(m_e / K_n)), to the time-stepping error of dt = 0.1 sqrt(m / K_n) (2%).
+TEST(DemSystem, DefaultStiffnessLimitsTheOverlapToOnePercentOfTheRadius) {
+  SphereSet s;
+  s.add({-kRadius - 1e-4, 0, 0}, kRadius, kDensity);
+  s.add({kRadius + 1e-4, 0, 0}, kRadius, kDensity);
+  const double impact = 2.0;
+  s.velocity[0] = {0.5 * impact, 0, 0};
+  s.velocity[1] = {-0.5 * impact, 0, 0};
+  DemConfig c;
+  c.gravity = {0, 0, 0};
+  c.impact_speed = impact;
+  c.restitution = 1;
+  DemSystem d(c, std::move(s), {});
+  const double r_e = 0.5 * kRadius, m_e = 0.5 * d.spheres().mass[0];
+  EXPECT_NEAR(d.normal_stiffness(), m_e * std::pow(impact / (0.01 * r_e), 2),
+              1e-12 * d.normal_stiffness());
+  double deepest = 0;
+  for (int k = 0; k < 200; ++k) {
+    d.advance(d.stable_time_step());
+    const double gap = d.spheres().position[1][0] - d.spheres().position[0][0] - 2 * kRadius;
+    deepest = std::max(deepest, -gap);
+  }
+  EXPECT_NEAR(deepest, 0.01 * r_e, 0.02 * 0.01 * r_e);
+  EXPECT_LT(d.spheres().velocity[0][0], 0);  // it bounced
+}
+
 TEST(DemSystem, RejectsAbsurdParameters) {
   DemConfig c;
-  EXPECT_THROW(DemSystem(c, SphereSet{}, {}), std::invalid_argument);  // no stiffness
+  c.normal_stiffness = -1;
+  EXPECT_THROW(DemSystem(c, SphereSet{}, {}), std::invalid_argument);
+  c.normal_stiffness = 0;
+  c.impact_speed = 0;
+  EXPECT_THROW(DemSystem(c, SphereSet{}, {}), std::invalid_argument);
+  c.impact_speed = 1;
   c.normal_stiffness = 1e6;
   c.restitution = 0;
   EXPECT_THROW(DemSystem(c, SphereSet{}, {}), std::invalid_argument);

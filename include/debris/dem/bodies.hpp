@@ -32,6 +32,10 @@ void first_half_step(SphereSet& s, double dt);
 // Second half, with the loads at the new positions: v += dt/2 F/m, w += dt/2 T/I.
 void second_half_step(SphereSet& s, double dt);
 
+// The world-frame image Q r of a body-frame vector r, for the unit quaternion q = (w, v):
+// r + 2 w (v x r) + 2 v x (v x r).
+Vec3 to_world(const Quaternion& q, const Vec3& r);
+
 // q <- q (x) (cos(theta/2), sin(theta/2) w/|w|), theta = |w| dt, renormalised (section 9.4);
 // for a sphere the body and world angular velocities carry the same rotation.
 Quaternion rotate(const Quaternion& q, const Vec3& angular_velocity, double dt);

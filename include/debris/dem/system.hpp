@@ -23,9 +23,11 @@ struct PlaneWall {
 struct DemConfig {
   Vec3 gravity{0, 0, -9.81};
   NormalModel model = NormalModel::linear;
-  double normal_stiffness = 0;  // linear: K_n of every sphere and wall (N/m), > 0
-  // Hertz-Mindlin: E and nu of every sphere and wall, and the largest impact speed expected,
-  // which sets dt = t_c / 40 (section 9.4).
+  // Linear: K_n of every sphere and wall (N/m); 0: the project default of section 9.2, K_n =
+  // m_e (v_imp / (0.01 R*))^2 for the lightest pair at `impact_speed` (peak overlap 1% of R*).
+  double normal_stiffness = 0;
+  // Hertz-Mindlin: E and nu of every sphere and wall. The largest impact speed expected sets
+  // dt = t_c / 40 (Hertz, section 9.4) or the default K_n (linear).
   double young_modulus = 0, poisson_ratio = 0.3, impact_speed = 1.0;
   double restitution = 0.5;            // e, in (0, 1]; sets G_n unless normal_damping_rate > 0
   double normal_damping_rate = 0;      // gamma_n (1/s): G_n = m_e gamma_n (LAMMPS' Hooke form)
@@ -46,7 +48,12 @@ class DemSystem {
   DemSystem(const DemConfig& config, SphereSet spheres, std::vector<PlaneWall> walls);
 
   double stable_time_step() const { return dt_; }
+  double normal_stiffness() const { return base_.normal_stiffness; }
   void advance(double dt);
+  // Loads from outside the DEM (the SPH force and torque on each sphere, section 10.4), held
+  // over the following steps and added to the contacts and gravity of free spheres; one per
+  // sphere. Replaces the previous ones in the current loads too.
+  void set_external_loads(const std::vector<Vec3>& force, const std::vector<Vec3>& torque);
 
   const SphereSet& spheres() const { return spheres_; }
   double time() const { return time_; }
@@ -82,6 +89,7 @@ class DemSystem {
   std::vector<ContactHistory> history_;
   std::vector<unsigned char> touching_;
   std::vector<ContactResult> loads_;
+  std::vector<Vec3> external_force_, external_torque_;
   // Per sphere, its pairs in order: pair index * 2 + (0 if the sphere is i, 1 if it is j).
   std::vector<long> pair_start_, pair_entry_;
 };

@@ -1,9 +1,11 @@
 #pragma once
 // The fluid pair loop (physics/sph-dem.md sections 4, 5): for every fluid particle, one gather
-// over its fluid neighbours and the wall markers, giving its acceleration and density rate.
-// Writes only particle i (no scatter), so the result does not depend on the thread count.
+// over its fluid neighbours, the wall markers and the markers of moving bodies, giving its
+// acceleration and density rate. Writes only particle i (no scatter), so the result does not
+// depend on the thread count. The bodies' loads are the reactions, gathered per marker.
 #include <array>
 #include <cstdint>
+#include <vector>
 
 #include "debris/sph/config.hpp"
 #include "debris/sph/neighbour_grid.hpp"
@@ -24,11 +26,27 @@ struct FluidForceParameters {
   std::array<double, 3> gravity{};
 };
 
+// A set of boundary markers, sorted by cell, with its cell ranges: the fixed walls (section 5)
+// or the markers of the moving bodies (section 10.2). Null or empty: none.
+struct MarkerCells {
+  const MarkerSet* markers = nullptr;
+  const CellRanges* cells = nullptr;
+  bool empty() const { return markers == nullptr || markers->size() == 0; }
+};
+
 // Sets ax, ay, az and density_rate of every fluid particle from the current x, v, density,
 // pressure and sound_speed (and the markers' extrapolated state). Returns the number of
 // interacting ordered pairs (r < 2h), fluid-fluid plus fluid-marker.
 long fluid_forces(const GridGeometry& grid, ParticleSet& fluid, const CellRanges& fluid_cells,
-                  const MarkerSet& markers, const CellRanges& marker_cells,
-                  const FluidForceParameters& p);
+                  MarkerCells walls, MarkerCells bodies, const FluidForceParameters& p);
+
+// The reaction of the fluid on every marker of `markers` (section 10.2): f_k = -sum_i m_i a_ik
+// over the fluid neighbours i of marker k, where a_ik is the acceleration fluid_forces gives i
+// from k, computed by the same function, so that each pair's force and reaction cancel. Writes
+// one force (N) per marker, in marker order, to force_x, force_y, force_z.
+void marker_reactions(const GridGeometry& grid, const ParticleSet& fluid,
+                      const CellRanges& fluid_cells, MarkerCells markers,
+                      const FluidForceParameters& p, std::vector<double>& force_x,
+                      std::vector<double>& force_y, std::vector<double>& force_z);
 
 }  // namespace debris::sph

@@ -1,6 +1,7 @@
 #pragma once
 // Neighbour candidates packed from the cell grid and selected branch-free, so that the pair
 // physics runs over hits only (physics/sph-dem.md section 3).
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -111,5 +112,32 @@ struct PairBuffer {
  private:
   CellCandidates candidates_;
 };
+
+// The bounding box [lo, hi] of the points b .. e-1 (e > b).
+inline void bounding_box(const double* x, const double* y, const double* z, long b, long e,
+                         std::array<double, 3>& lo, std::array<double, 3>& hi) {
+  lo = {x[b], y[b], z[b]};
+  hi = lo;
+  for (long k = b + 1; k < e; ++k) {
+    lo = {std::min(lo[0], x[k]), std::min(lo[1], y[k]), std::min(lo[2], z[k])};
+    hi = {std::max(hi[0], x[k]), std::max(hi[1], y[k]), std::max(hi[2], z[k])};
+  }
+}
+
+// Groups of a cell-sorted point set (markers) that share packed candidates: the points in
+// 3 consecutive cells along x. Returns the first point of each group, then the set's size.
+inline std::vector<long> cell_groups(const GridGeometry& grid,
+                                     const std::vector<std::uint32_t>& cell) {
+  constexpr std::uint32_t kGroup = 3;
+  const std::uint32_t nx = static_cast<std::uint32_t>(grid.cells[0]);
+  const auto group_of = [&](std::uint32_t c) { return c / nx * nx + c % nx / kGroup; };
+  const long n = static_cast<long>(cell.size());
+  std::vector<long> first;
+  for (long k = 0; k < n; ++k) {
+    if (k == 0 || group_of(cell[k]) != group_of(cell[k - 1])) first.push_back(k);
+  }
+  first.push_back(n);
+  return first;
+}
 
 }  // namespace debris::sph

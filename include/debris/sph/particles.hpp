@@ -58,6 +58,7 @@ struct MarkerSet {
 
   std::size_t size() const { return x.size(); }
   std::size_t add(double px, double py, double pz, double v);
+  void resize(std::size_t n);
   void shrink_to_fit();
   void permute(const std::vector<std::uint32_t>& order);
   std::size_t bytes() const;

@@ -2,9 +2,12 @@
 // The weakly compressible SPH fluid solver (physics/sph-dem.md sections 3-5, 8, 11): particles
 // sorted by cell, Adami walls, the fluid pair loop, symplectic position-Verlet time stepping
 // with the acoustic, viscous and force limits.
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "debris/coupling/boulder_markers.hpp"
+#include "debris/dem/system.hpp"
 #include "debris/runtime/simulation.hpp"
 #include "debris/sph/config.hpp"
 #include "debris/sph/equation_of_state.hpp"
@@ -19,11 +22,25 @@ namespace debris::sph {
 // std::invalid_argument (e.g. for a periodic axis too short for the search).
 GridGeometry neighbour_grid(const Config& config, const MarkerSet& markers);
 
+// The DEM boulders of a run (physics/sph-dem.md sections 9, 10): spheres, the DEM's plane walls
+// and contact settings. The solver takes gravity, the periodic axes and the box from the SPH
+// configuration, and gives each sphere boundary markers on the fluid's lattice through
+// `lattice_point` (a fluid particle's position).
+struct Boulders {
+  dem::DemConfig contacts;
+  dem::SphereSet spheres;
+  std::vector<dem::PlaneWall> walls;
+  dem::Vec3 lattice_point{};
+};
+
 class ParticleSolver final : public runtime::Simulation {
  public:
-  // Takes the initial fluid particles (positions, density, mass set; velocities may be set)
-  // and the wall markers. Throws std::invalid_argument for an inconsistent configuration.
-  ParticleSolver(const Config& config, ParticleSet fluid, MarkerSet markers);
+  // Takes the initial fluid particles (positions, density, mass set; velocities may be set),
+  // the wall markers and the boulders (none by default). Throws std::invalid_argument for an
+  // inconsistent configuration.
+  ParticleSolver(const Config& config, ParticleSet fluid, MarkerSet markers,
+                 Boulders boulders = {});
+  ~ParticleSolver() override;
 
   std::string summary() const override;
   double time() const override { return time_; }
@@ -42,6 +59,14 @@ class ParticleSolver final : public runtime::Simulation {
   const ParticleSet& fluid() const { return fluid_; }
   const MarkerSet& markers() const { return markers_; }
   const GridGeometry& grid() const { return grid_; }
+  // The boulders' DEM system (null without boulders), their markers, and the SPH force and
+  // torque on each boulder from the last force evaluation (section 10.1), one per sphere.
+  const dem::DemSystem* boulders() const { return dem_.get(); }
+  const coupling::BoulderMarkers& boulder_markers() const { return boulder_markers_; }
+  const std::vector<dem::Vec3>& boulder_sph_force() const { return boulder_force_; }
+  const std::vector<dem::Vec3>& boulder_sph_torque() const { return boulder_torque_; }
+  // DEM steps taken inside the SPH steps so far (section 9.4).
+  long dem_step_count() const { return dem_steps_; }
   const TaitEquation& equation_of_state() const { return eos_; }
   double smoothing_length() const { return h_; }
   // Fluid that left along a closed axis: through an open side of the domain, or through every
@@ -69,6 +94,14 @@ class ParticleSolver final : public runtime::Simulation {
   void remove_escaped();
   double max_speed() const;
   void update_pressure();
+  // Places the boulder markers at the DEM state advanced by `ahead` seconds at constant
+  // velocity (the predictor's half step; 0: the state itself).
+  void place_boulder_markers(double ahead);
+  // Builds the DEM system and the markers; drops the fluid inside the spheres.
+  void add_boulders(Boulders boulders);
+  // DEM sub-steps over dt with the SPH loads held (section 9.4); updates the boulders'
+  // accelerations for the markers.
+  void advance_boulders(double dt);
 
   Config config_;
   double h_;
@@ -78,6 +111,11 @@ class ParticleSolver final : public runtime::Simulation {
   ParticleSet fluid_;
   MarkerSet markers_;
   CellRanges fluid_cells_, marker_cells_;
+  std::unique_ptr<dem::DemSystem> dem_;
+  coupling::BoulderMarkers boulder_markers_;
+  std::vector<dem::Vec3> boulder_force_, boulder_torque_;
+  std::vector<dem::Vec3> boulder_acceleration_, boulder_angular_acceleration_;
+  long dem_steps_ = 0;
 
   double time_ = 0, last_dt_ = 0, drift_ = 0;
   long steps_ = 0, pairs_ = 0, sorts_ = 0;

@@ -1,0 +1,207 @@
+// Validation of the two-way SPH-DEM coupling (physics/sph-dem.md section 10): the hydrostatic
+// buoyancy of a fixed submerged boulder from the marker pressures alone (10.1.3), and the
+// conservation of the total momentum of fluid and a free boulder in a periodic box (10.1.1),
+// with 1 and 2 threads agreeing bit for bit (section 3).
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numbers>
+
+#include "sph_helpers.hpp"
+
+namespace {
+using namespace debris;
+using namespace debris::sph;
+using test::run_sph_to;
+
+constexpr double kG = 9.81;
+
+// ---- 10.1.3 Buoyancy of a fixed, fully submerged boulder ----------------------------------
+
+struct BuoyancyResult {
+  double force_z, force_x, force_y;  // SPH force on the boulder, averaged over the last crossings
+  double torque;                     // |T_SPH|, averaged likewise
+  double displaced_volume;           // the lattice volume the boulder took from the fluid
+  double max_speed;                  // of the fluid over the averaging window, / sqrt(g H)
+  double closest;                    // nearest fluid particle to the centre at the end, / R
+};
+
+// A sphere of radius R = `radius_dx` dx, fixed at the centre of a tank of still water (depth H =
+// 24 dx, Adami walls on the sides and the bottom, c_0 = 10 sqrt(g H), started hydrostatic with
+// Fourtakas diffusion), run for 20 acoustic crossings; the SPH force is averaged over the last 10.
+BuoyancyResult submerged_boulder(double radius_dx, double h_over_dx) {
+  const double dx = 0.01, depth = 24 * dx, length = 24 * dx;
+  Config c;
+  c.spacing = dx;
+  c.fluid.sound_speed = 10 * std::sqrt(kG * depth);
+  c.fluid.viscosity = 0;
+  c.numerics.alpha = 0.1;
+  c.numerics.h_over_dx = h_over_dx;
+  c.numerics.density_diffusion = DensityDiffusion::fourtakas;
+  c.domain = {{0, 0, 0}, {length, length, 2 * depth}};
+  const TaitEquation eos(c.fluid.reference_density, c.fluid.sound_speed);
+  ParticleSet fluid;
+  MarkerSet markers;
+  std::uint32_t id = 0;
+  fill_block(fluid, {{0, 0, 0}, {length, length, depth}}, dx, eos, -kG, true, 0, id);
+  const double fluid_before = static_cast<double>(fluid.size());
+  add_box_walls(markers, c.domain, {true, true, true, true, true, false}, dx, 3);
+  Boulders b;
+  b.spheres.add({0.5 * length, 0.5 * length, 0.5 * depth}, radius_dx * dx, 2650, true);
+  b.contacts.impact_speed = 1.0;
+  b.lattice_point = {0.5 * dx, 0.5 * dx, 0.5 * dx};
+  ParticleSolver s(c, std::move(fluid), std::move(markers), std::move(b));
+  BuoyancyResult r{};
+  r.displaced_volume = (fluid_before - static_cast<double>(s.fluid().size())) * dx * dx * dx;
+  const double crossing = depth / c.fluid.sound_speed;
+  run_sph_to(s, 10 * crossing);
+  long samples = 0;
+  run_sph_to(s, 20 * crossing, [&] {
+    const dem::Vec3 f = s.boulder_sph_force()[0], t = s.boulder_sph_torque()[0];
+    r.force_x += f[0];
+    r.force_y += f[1];
+    r.force_z += f[2];
+    r.torque += dem::norm(t);
+    r.max_speed = std::max(r.max_speed, test::sph_diagnostic(s, "max_speed"));
+    ++samples;
+  });
+  r.force_x /= samples;
+  r.force_y /= samples;
+  r.force_z /= samples;
+  r.torque /= samples;
+  r.max_speed /= std::sqrt(kG * depth);
+  r.closest = std::numeric_limits<double>::infinity();
+  const dem::Vec3 centre = s.boulders()->spheres().position[0];
+  for (std::size_t i = 0; i < s.fluid().size(); ++i) {
+    const dem::Vec3 x{s.fluid().x[i], s.fluid().y[i], s.fluid().z[i]};
+    r.closest =
+        std::min(r.closest, dem::norm({x[0] - centre[0], x[1] - centre[1], x[2] - centre[2]}));
+  }
+  r.closest /= radius_dx * dx;
+  EXPECT_TRUE(s.state_is_finite());
+  EXPECT_EQ(s.removed_count(), 0);
+  return r;
+}
+
+// The boulder takes the fluid's lattice points inside it, so the volume it displaces is that of
+// the lattice, which differs from (4/3) pi R^3 by the lattice's sampling of the sphere (+5.4%
+// at R = 5 dx centred on a cell corner; it shrinks as R/dx grows). Buoyancy must equal
+// rho_0 g times that volume, through the marker pressures alone (section 10.1.3): within 2%
+// (measured +0.9% at h/dx = 1.3, +0.5% at 1.5, where the lattice gradient defect of the
+// hydrostatic tank is smaller). Sideways force and torque vanish by symmetry, and no fluid
+// enters the boulder.
+TEST(SphDemCoupling, FixedSubmergedBoulderFeelsTheHydrostaticBuoyancy) {
+  const double radius_dx = 5, h_over_dx = 1.3;
+  const BuoyancyResult r = submerged_boulder(radius_dx, h_over_dx);
+  const double volume = 4.0 / 3.0 * std::numbers::pi * std::pow(radius_dx * 0.01, 3);
+  const double archimedes = 1000 * kG * r.displaced_volume;
+  std::printf(
+      "buoyancy, R = %.0f dx, h/dx = %.1f: F_z %.5f N against rho g V_lattice = %.5f N (%+.2f%%); "
+      "V_lattice %+.2f%% of (4/3) pi R^3; F_x %.2e, F_y %.2e N, |T| %.2e N m, max |v| %.4f "
+      "sqrt(gH), closest fluid %.3f R\n",
+      radius_dx, h_over_dx, r.force_z, archimedes, 100 * (r.force_z / archimedes - 1),
+      100 * (r.displaced_volume / volume - 1), r.force_x, r.force_y, r.torque, r.max_speed,
+      r.closest);
+  EXPECT_NEAR(r.force_z, archimedes, 0.02 * archimedes);
+  EXPECT_LT(std::hypot(r.force_x, r.force_y), 1e-6 * r.force_z);
+  EXPECT_LT(r.torque, 1e-6 * r.force_z * radius_dx * 0.01);
+  EXPECT_GT(r.closest, 1.0 - 0.5 / radius_dx);  // no particle deeper than dx/2 into it
+}
+
+// ---- 10.1.1 Momentum of fluid and a free boulder in a periodic box ------------------------
+
+struct PeriodicResult {
+  double momentum0[3], drift[3];  // total momentum at the start, largest |P(t) - P(0)|
+  double scale;                   // (fluid + boulder mass) U
+  double boulder_speed;           // |V| at the end, / U
+  std::vector<double> x, vx;      // fluid by id, and the boulder's position and velocity
+  dem::Vec3 boulder_x, boulder_v;
+};
+
+// A free boulder (R = 4 dx, 2000 kg/m^3) at rest in a box of 20 dx, periodic on every axis,
+// without gravity; the fluid starts with v_x = U (1/2 + sin(2 pi z / L)), U = 0.1 m/s,
+// c_0 = 20 U, Morris viscosity 1e-3 Pa s, and drags the boulder along.
+PeriodicResult periodic_boulder(int threads, int steps) {
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  const double dx = 0.01, length = 20 * dx, speed = 0.1;
+  Config c;
+  c.spacing = dx;
+  c.gravity = {0, 0, 0};
+  c.fluid.sound_speed = 20 * speed;
+  c.domain = {{0, 0, 0}, {length, length, length}};
+  c.periodic = {true, true, true};
+  const TaitEquation eos(c.fluid.reference_density, c.fluid.sound_speed);
+  ParticleSet fluid;
+  std::uint32_t id = 0;
+  fill_block(fluid, c.domain, dx, eos, 0, false, 0, id);
+  for (std::size_t i = 0; i < fluid.size(); ++i) {
+    fluid.vx[i] = speed * (0.5 + std::sin(2 * std::numbers::pi * fluid.z[i] / length));
+  }
+  Boulders b;
+  b.spheres.add({0.5 * length, 0.5 * length, 0.5 * length}, 4 * dx, 2000);
+  b.lattice_point = {0.5 * dx, 0.5 * dx, 0.5 * dx};
+  ParticleSolver s(c, std::move(fluid), MarkerSet{}, std::move(b));
+  const auto total = [&](int a) {
+    static const char* fluid_name[] = {"momentum_x", "momentum_y", "momentum_z"};
+    static const char* boulder_name[] = {"boulder_momentum_x", "boulder_momentum_y",
+                                         "boulder_momentum_z"};
+    return test::sph_diagnostic(s, fluid_name[a]) + test::sph_diagnostic(s, boulder_name[a]);
+  };
+  PeriodicResult r{};
+  for (int a = 0; a < 3; ++a) r.momentum0[a] = total(a);
+  r.scale = (test::sph_diagnostic(s, "mass") + s.boulders()->spheres().mass[0]) * speed;
+  for (int k = 0; k < steps; ++k) {
+    s.advance(s.stable_time_step());
+    for (int a = 0; a < 3; ++a) {
+      r.drift[a] = std::max(r.drift[a], std::abs(total(a) - r.momentum0[a]));
+    }
+  }
+  // By id (the boulder displaced some ids, so the largest id sizes the arrays).
+  const ParticleSet& f = s.fluid();
+  const std::uint32_t ids = *std::max_element(f.id.begin(), f.id.end()) + 1;
+  r.x.assign(ids, 0);
+  r.vx.assign(ids, 0);
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    r.x[f.id[i]] = f.x[i];
+    r.vx[f.id[i]] = f.vx[i];
+  }
+  r.boulder_x = s.boulders()->spheres().position[0];
+  r.boulder_v = s.boulders()->spheres().velocity[0];
+  r.boulder_speed = dem::norm(r.boulder_v) / speed;
+  EXPECT_TRUE(s.state_is_finite());
+  EXPECT_GT(s.dem_step_count(), steps);  // the DEM was sub-cycled
+  omp_set_num_threads(saved);
+  return r;
+}
+
+// Without gravity and fixed walls, the pair forces and their reactions on the boulder's
+// markers cancel, so the total momentum changes only by round-off (section 10.1.1): over 1000
+// steps, by less than 1e-12 of (total mass) U. The boulder must be dragged (it would stay at
+// rest if the fluid did not push it). 1 and 2 threads agree bit for bit over 100 steps.
+TEST(SphDemCoupling, PeriodicBoxConservesMomentumAndIgnoresThreads) {
+  const PeriodicResult r = periodic_boulder(2, 1000);
+  std::printf(
+      "periodic box: P0 = (%.6e, %.6e, %.6e) kg m/s, largest change (%.2e, %.2e, %.2e) of "
+      "(mass U) = %.4e; boulder speed %.3f U\n",
+      r.momentum0[0], r.momentum0[1], r.momentum0[2], r.drift[0] / r.scale, r.drift[1] / r.scale,
+      r.drift[2] / r.scale, r.scale, r.boulder_speed);
+  for (int a = 0; a < 3; ++a) EXPECT_LT(r.drift[a], 1e-12 * r.scale) << "axis " << a;
+  EXPECT_GT(r.boulder_speed, 0.05);
+  const PeriodicResult one = periodic_boulder(1, 100), two = periodic_boulder(2, 100);
+  ASSERT_EQ(one.x.size(), two.x.size());
+  for (std::size_t i = 0; i < one.x.size(); ++i) {
+    ASSERT_EQ(one.x[i], two.x[i]) << "particle " << i;
+    ASSERT_EQ(one.vx[i], two.vx[i]) << "particle " << i;
+  }
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_EQ(one.boulder_x[a], two.boulder_x[a]);
+    EXPECT_EQ(one.boulder_v[a], two.boulder_v[a]);
+  }
+}
+
+}  // namespace
