@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 namespace debris::io {
 
@@ -110,6 +111,18 @@ std::string snapshot_group(int index) { return "/snapshots/" + std::to_string(in
 
 // The dataset of a polyvertex snapshot's particle positions.
 constexpr const char* points_name = "points";
+constexpr const char* bodies_name = "boulders";
+
+// An XDMF Polyvertex of n points whose positions are the dataset <group>/points.
+void write_xdmf_points(std::ostream& x, const std::string& h5, const std::string& group, long n) {
+  x << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
+    << "\" NodesPerElement=\"1\"/>\n"
+    << "    <Geometry GeometryType=\"XYZ\">\n"
+    << "     <DataItem Dimensions=\"" << n << " 3\" NumberType=\"Float\" "
+    << "Precision=\"8\" Format=\"HDF\">" << h5 << ':' << group << '/' << points_name
+    << "</DataItem>\n"
+    << "    </Geometry>\n";
+}
 
 const char* topology_name(Topology topology) {
   return topology == Topology::polyvertex ? "polyvertex" : "quadrilateral";
@@ -205,29 +218,30 @@ void ResultFile::write_snapshot(double time, long step, const std::vector<Field>
   std::lock_guard lock(hdf5_mutex());
   if (topology_ == Topology::polyvertex)
     throw std::logic_error("a polyvertex snapshot needs its mesh: write_snapshot(mesh, ...)");
-  write_snapshot_group(nullptr, field_shape_, time, step, fields, diagnostics);
+  write_snapshot_group(nullptr, field_shape_, time, step, fields, diagnostics, nullptr);
 }
 
 void ResultFile::write_snapshot(const Mesh& mesh, double time, long step,
                                 const std::vector<Field>& fields,
-                                const std::vector<std::pair<std::string, double>>& diagnostics) {
+                                const std::vector<std::pair<std::string, double>>& diagnostics,
+                                const BodySet* bodies) {
   std::lock_guard lock(hdf5_mutex());
   if (mesh.topology != topology_)
     throw std::logic_error(std::string("the snapshot's mesh is ") + topology_name(mesh.topology) +
                            ", the mesh written is " + topology_name(topology_));
   if (topology_ == Topology::quadrilateral) {
     // A quadrilateral mesh is fixed: the one write_mesh wrote.
-    write_snapshot_group(nullptr, field_shape_, time, step, fields, diagnostics);
+    write_snapshot_group(nullptr, field_shape_, time, step, fields, diagnostics, bodies);
     return;
   }
   check_polyvertex(mesh);
-  write_snapshot_group(&mesh.nodes, mesh.field_shape, time, step, fields, diagnostics);
+  write_snapshot_group(&mesh.nodes, mesh.field_shape, time, step, fields, diagnostics, bodies);
 }
 
 void ResultFile::write_snapshot_group(
     const std::vector<double>* points, const std::vector<long>& shape, double time, long step,
     const std::vector<Field>& fields,
-    const std::vector<std::pair<std::string, double>>& diagnostics) {
+    const std::vector<std::pair<std::string, double>>& diagnostics, const BodySet* bodies) {
   // Every field is checked before anything is written: a mismatch leaves no half snapshot.
   long values = 1;
   for (long n : shape) values *= n;
@@ -241,8 +255,23 @@ void ResultFile::write_snapshot_group(
                              " values, " + std::to_string(values * field.components) + " expected");
     if (points && field.name == points_name)
       throw std::logic_error("field points: the name is taken by the particle positions");
+    if (bodies && field.name == bodies_name)
+      throw std::logic_error("field boulders: the name is taken by the bodies");
   }
-  WrittenSnapshot written{{snapshot_count(), time, step, {}}, shape, {}};
+  if (bodies) {
+    if (bodies->centres.size() % 3 != 0)
+      throw std::logic_error("bodies: 3 centre coordinates per body");
+    for (const auto& field : bodies->fields) {
+      if (field.components < 1 || field.components > 4 || field.components == 2)
+        throw std::logic_error("body field " + field.name + " has " +
+                               std::to_string(field.components) + " components (1, 3 or 4)");
+      if (static_cast<long>(field.values.size()) != bodies->count() * field.components ||
+          field.name == points_name)
+        throw std::logic_error("body field " + field.name + " does not match the " +
+                               std::to_string(bodies->count()) + " bodies");
+    }
+  }
+  WrittenSnapshot written{{snapshot_count(), time, step, {}}, shape, {}, -1, {}, {}};
   auto& info = written.info;
   Handle group(
       H5Gcreate2(file_, snapshot_group(info.index).c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
@@ -270,10 +299,72 @@ void ResultFile::write_snapshot_group(
   std::string names;
   for (const auto& field : info.fields) names += (names.empty() ? "" : ",") + field;
   write_string_attribute(group, "fields", names);
+  if (bodies) {
+    write_bodies(group, *bodies);
+    written.body_count = bodies->count();
+    for (const auto& field : bodies->fields) {
+      written.body_fields.push_back(field.name);
+      written.body_components.push_back(field.components);
+    }
+  }
   append_diagnostics(time, step, diagnostics);
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
   snapshots_.push_back(std::move(written));
   write_xdmf();
+  if (bodies) write_bodies_xdmf();
+}
+
+void ResultFile::write_bodies(long parent, const BodySet& bodies) {
+  Handle group(H5Gcreate2(parent, bodies_name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
+               "group boulders");
+  const auto n = static_cast<hsize_t>(bodies.count());
+  write_dataset(group, points_name, {n, 3}, bodies.centres.data());
+  std::string names;
+  for (const auto& field : bodies.fields) {
+    std::vector<hsize_t> dims{n};
+    if (field.components != 1) dims.push_back(static_cast<hsize_t>(field.components));
+    write_dataset(group, field.name, dims, field.values.data());
+    Handle set(H5Dopen2(group, field.name.c_str(), H5P_DEFAULT), H5Dclose, field.name);
+    write_string_attribute(set, "units", field.units);
+    if (field.components != 1)
+      write_scalar_attribute(set, "components", H5T_NATIVE_INT, field.components);
+    names += (names.empty() ? "" : ",") + field.name;
+  }
+  write_string_attribute(group, "fields", names);
+}
+
+void ResultFile::write_bodies_xdmf() const {
+  // The bodies of every snapshot that has them: a Polyvertex of centres per time, their
+  // fields as attributes (ParaView: Glyph, sphere, scale by radius with factor 2).
+  const std::string h5 = path_.filename().string();
+  std::ostringstream x;
+  x.precision(17);
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+    << "  <Grid Name=\"boulders\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const auto& s : snapshots_) {
+    if (s.body_count < 0) continue;
+    const std::string group = snapshot_group(s.info.index) + "/" + bodies_name;
+    x << "   <Grid Name=\"boulders " << s.info.index << "\" GridType=\"Uniform\">\n"
+      << "    <Time Value=\"" << s.info.time << "\"/>\n";
+    write_xdmf_points(x, h5, group, s.body_count);
+    for (std::size_t f = 0; f < s.body_fields.size(); ++f) {
+      const int c = s.body_components[f];
+      x << "    <Attribute Name=\"" << s.body_fields[f] << "\" AttributeType=\""
+        << (c == 1   ? "Scalar"
+            : c == 3 ? "Vector"
+                     : "Matrix")
+        << "\" Center=\"Node\">\n"
+        << "     <DataItem Dimensions=\"" << s.body_count
+        << (c == 1 ? std::string() : " " + std::to_string(c))
+        << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5 << ':' << group << '/'
+        << s.body_fields[f] << "</DataItem>\n    </Attribute>\n";
+    }
+    x << "   </Grid>\n";
+  }
+  x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  auto xdmf = path_;
+  xdmf.replace_extension(".boulders.xdmf");
+  write_atomically(xdmf, x.str());
 }
 
 void ResultFile::append_diagnostics(
@@ -291,19 +382,13 @@ void ResultFile::write_xdmf() const {
   x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
     << "  <Grid Name=\"run\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   const char* center = centring_ == Centring::cell ? "Cell" : "Node";
-  for (const auto& [s, shape, components] : snapshots_) {
+  for (const auto& written : snapshots_) {
+    const auto& [s, shape, components] = std::tie(written.info, written.shape, written.components);
     x << "   <Grid Name=\"snapshot " << s.index << "\" GridType=\"Uniform\">\n"
       << "    <Time Value=\"" << s.time << "\"/>\n";
     if (topology_ == Topology::polyvertex) {
       // Particles: unconnected points, this snapshot's own positions.
-      const long n = shape.front();
-      x << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
-        << "\" NodesPerElement=\"1\"/>\n"
-        << "    <Geometry GeometryType=\"XYZ\">\n"
-        << "     <DataItem Dimensions=\"" << n << " 3\" NumberType=\"Float\" "
-        << "Precision=\"8\" Format=\"HDF\">" << h5 << ':' << snapshot_group(s.index) << '/'
-        << points_name << "</DataItem>\n"
-        << "    </Geometry>\n";
+      write_xdmf_points(x, h5, snapshot_group(s.index), shape.front());
     } else {
       x << "    <Topology TopologyType=\"Quadrilateral\" NumberOfElements=\"" << quad_count_
         << "\">\n     <DataItem Dimensions=\"" << quad_count_

@@ -28,15 +28,17 @@ ProgressReport progress_of(const Simulation& simulation, const RunLoopOptions& o
 }
 
 // A quadrilateral mesh was written once; particles (polyvertex) move and leave the domain,
-// so their current mesh goes with every snapshot.
+// so their current mesh goes with every snapshot, and so do the boulders.
 void write_snapshot(Simulation& simulation, io::ResultFile& result, RunObserver& observer) {
   const auto fields = simulation.fields();
-  if (result.topology() == io::Topology::polyvertex)
+  const io::BodySet bodies = simulation.bodies();
+  if (result.topology() == io::Topology::polyvertex) {
     result.write_snapshot(simulation.mesh(), simulation.time(), simulation.step_count(), fields,
-                          simulation.diagnostics());
-  else
+                          simulation.diagnostics(), bodies.count() > 0 ? &bodies : nullptr);
+  } else {
     result.write_snapshot(simulation.time(), simulation.step_count(), fields,
                           simulation.diagnostics());
+  }
   SnapshotReport report{result.snapshot_count() - 1, simulation.time(), {}};
   for (const auto& f : fields) report.fields.push_back(f.name);
   observer.on_snapshot(report);

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <functional>
 #include <numbers>
+#include <random>
 #include <sstream>
+#include <unordered_map>
 
 #include "debris/core/error.hpp"
 #include "debris/scenario/validate.hpp"
@@ -175,6 +177,9 @@ std::unique_ptr<runtime::Simulation> build_particles(const v1::ParticlesModel& m
     clip.upper[a] += layers * dx;
   }
   sph::MarkerSet markers;
+  // The same walls stop the boulders (physics/sph-dem.md section 9.1): a tank's closed faces
+  // and the planes as DEM plane walls, at the walls' surfaces.
+  std::vector<dem::PlaneWall> dem_walls;
   for (int w = 0; w < m.walls_size(); ++w) {
     const auto& wall = m.walls(w);
     switch (wall.shape_case()) {
@@ -186,12 +191,23 @@ std::unique_ptr<runtime::Simulation> build_particles(const v1::ParticlesModel& m
             faces[f - v1::BoxWall::FACE_X_MIN] = false;
         for (int a = 0; a < 3; ++a)
           if (config.periodic[a]) faces[2 * a] = faces[2 * a + 1] = false;
-        sph::add_box_walls(markers, box_of(wall.box().box()), faces, dx, layers);
+        const sph::Box box = box_of(wall.box().box());
+        sph::add_box_walls(markers, box, faces, dx, layers);
+        for (int face = 0; face < 6; ++face) {
+          if (!faces[face]) continue;
+          const int a = face / 2;
+          dem::PlaneWall plane;
+          plane.point = face % 2 == 0 ? box.lower : box.upper;
+          plane.normal = {0, 0, 0};
+          plane.normal[a] = face % 2 == 0 ? 1.0 : -1.0;  // into the tank
+          dem_walls.push_back(plane);
+        }
         break;
       }
       case v1::Wall::kPlane:
         sph::add_plane_wall(markers, vec3(wall.plane().point()), vec3(wall.plane().normal()), clip,
                             dx, layers);
+        dem_walls.push_back({vec3(wall.plane().point()), vec3(wall.plane().normal())});
         break;
       case v1::Wall::kTerrain: {
         const auto& t = wall.terrain();
@@ -216,7 +232,64 @@ std::unique_ptr<runtime::Simulation> build_particles(const v1::ParticlesModel& m
         break;
     }
   }
-  return std::make_unique<sph::ParticleSolver>(config, std::move(fluid), std::move(markers));
+  sph::Boulders boulders;
+  boulders.spheres = particles_boulders(m);
+  boulders.contacts = particles_contacts(m);
+  boulders.walls = std::move(dem_walls);
+  // The markers sit on the lattice of the first fluid block (section 10.2).
+  const auto lower = vec3(m.fluid_blocks(0).box().lower());
+  boulders.lattice_point = {lower[0] + 0.5 * dx, lower[1] + 0.5 * dx, lower[2] + 0.5 * dx};
+  return std::make_unique<sph::ParticleSolver>(config, std::move(fluid), std::move(markers),
+                                               std::move(boulders));
+}
+
+// Random sequential addition of one set's spheres (each wholly inside the region, none
+// overlapping a sphere placed before), with a cell grid of the largest diameter so that each
+// try looks at the spheres of 27 cells; at most 1000 tries per sphere.
+void place_boulder_set(const v1::BoulderSet& set, const std::string& field, dem::SphereSet& s) {
+  const double r_min = set.radius_min();
+  const double r_max = set.has_radius_max() ? set.radius_max() : r_min;
+  const double density = set.has_density() ? set.density() : 2650.0;
+  const auto lo = vec3(set.region().lower()), hi = vec3(set.region().upper());
+  double r_all = r_max;
+  for (double r : s.radius) r_all = std::max(r_all, r);
+  const double cell = 2 * r_all;
+  const auto key = [&](const dem::Vec3& x, int dxc, int dyc, int dzc) {
+    const auto k = [&](int a, int d) { return static_cast<long>(std::floor(x[a] / cell)) + d; };
+    return (k(2, dzc) * 1000003L + k(1, dyc)) * 1000003L + k(0, dxc);
+  };
+  std::unordered_map<long, std::vector<std::size_t>> grid;
+  for (std::size_t i = 0; i < s.size(); ++i) grid[key(s.position[i], 0, 0, 0)].push_back(i);
+  std::mt19937_64 random(set.has_seed() ? set.seed() : 1);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int n = 0; n < set.count(); ++n) {
+    const double r = r_min + (r_max - r_min) * unit(random);
+    bool placed = false;
+    for (int attempt = 0; attempt < 1000 && !placed; ++attempt) {
+      dem::Vec3 x{};
+      for (int a = 0; a < 3; ++a) x[a] = lo[a] + r + (hi[a] - lo[a] - 2 * r) * unit(random);
+      bool free = true;
+      for (int dz = -1; dz <= 1 && free; ++dz)
+        for (int dy = -1; dy <= 1 && free; ++dy)
+          for (int ddx = -1; ddx <= 1 && free; ++ddx) {
+            const auto it = grid.find(key(x, ddx, dy, dz));
+            if (it == grid.end()) continue;
+            for (std::size_t j : it->second) {
+              const dem::Vec3 d{x[0] - s.position[j][0], x[1] - s.position[j][1],
+                                x[2] - s.position[j][2]};
+              if (dem::norm(d) < r + s.radius[j]) free = false;
+            }
+          }
+      if (!free) continue;
+      grid[key(x, 0, 0, 0)].push_back(s.add(x, r, density, set.fixed()));
+      placed = true;
+    }
+    if (!placed)
+      throw ScenarioError(field, "placed only " + std::to_string(n) + " of " +
+                                     std::to_string(set.count()) +
+                                     " boulders without overlap in 1000 tries each: enlarge the "
+                                     "region or lower the count or radii");
+  }
 }
 
 }  // namespace
@@ -306,6 +379,34 @@ double particles_reference_speed(const v1::ParticlesModel& m) {
   const auto g = m.has_gravity() ? vec3(m.gravity()) : std::array<double, 3>{0.0, 0.0, -9.81};
   const double g_norm = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
   return 2.0 * std::sqrt(g_norm * height);  // the ideal dam-break front speed (section 4.2)
+}
+
+dem::SphereSet particles_boulders(const v1::ParticlesModel& m) {
+  dem::SphereSet s;
+  for (const auto& b : m.boulders()) {
+    const std::size_t i =
+        s.add(vec3(b.centre()), b.radius(), b.has_density() ? b.density() : 2650.0, b.fixed());
+    if (!b.fixed()) s.velocity[i] = vec3(b.velocity());
+  }
+  for (int k = 0; k < m.boulder_sets_size(); ++k)
+    place_boulder_set(m.boulder_sets(k), "particles.boulder_sets[" + std::to_string(k) + "]", s);
+  return s;
+}
+
+dem::DemConfig particles_contacts(const v1::ParticlesModel& m) {
+  const auto& b = m.boulder_contacts();
+  dem::DemConfig c;
+  c.model = b.model() == v1::BoulderContacts::MODEL_HERTZ ? dem::NormalModel::hertz
+                                                          : dem::NormalModel::linear;
+  c.normal_stiffness = b.has_normal_stiffness() ? b.normal_stiffness() : 0.0;  // 0: section 9.2
+  c.impact_speed = b.has_impact_speed() ? b.impact_speed() : particles_reference_speed(m);
+  if (b.has_restitution()) c.restitution = b.restitution();
+  if (b.has_friction()) c.friction = b.friction();
+  if (b.has_tangential_ratio()) c.tangential_ratio = b.tangential_ratio();
+  if (b.has_rolling_ratio()) c.rolling_ratio = b.rolling_ratio();
+  if (b.has_young_modulus()) c.young_modulus = b.young_modulus();
+  if (b.has_poisson_ratio()) c.poisson_ratio = b.poisson_ratio();
+  return c;
 }
 
 int particles_marker_layers(const v1::ParticlesModel& m) {
@@ -399,7 +500,11 @@ std::string describe_scenario(const v1::Scenario& scenario) {
     const auto& p = scenario.particles();
     std::ostringstream s;
     s << "particles/sph ~" << static_cast<long long>(fluid_particle_count(p))
-      << " fluid particles, dx = " << p.spacing() << " m" << to;
+      << " fluid particles, dx = " << p.spacing() << " m";
+    int boulders = p.boulders_size();
+    for (const auto& set : p.boulder_sets()) boulders += set.count();
+    if (boulders > 0) s << ", " << boulders << " boulders";
+    s << to;
     return s.str();
   }
   const auto& m = scenario.shallow();

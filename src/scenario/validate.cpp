@@ -307,6 +307,121 @@ void check_sph_numerics(Checker& c, const v1::SphNumerics& n) {
   if (n.has_cfl()) c.range(p + ".cfl", n.cfl(), 0, 1, true, false);
 }
 
+// Whether the centre x lies inside the box [lo, hi].
+bool inside(const std::array<double, 3>& x, const std::array<double, 3>& lo,
+            const std::array<double, 3>& hi) {
+  for (int a = 0; a < 3; ++a)
+    if (!(x[a] >= lo[a] && x[a] <= hi[a])) return false;
+  return true;
+}
+
+void check_contacts(Checker& c, const v1::BoulderContacts& b) {
+  const std::string p = "particles.boulder_contacts";
+  if (b.has_normal_stiffness()) c.positive(p + ".normal_stiffness", b.normal_stiffness());
+  if (b.has_impact_speed()) c.positive(p + ".impact_speed", b.impact_speed());
+  if (b.has_restitution()) c.range(p + ".restitution", b.restitution(), 0, 1, true, false);
+  if (b.has_friction()) c.non_negative(p + ".friction", b.friction());
+  if (b.has_tangential_ratio())
+    c.range(p + ".tangential_ratio", b.tangential_ratio(), 0, 1, true, false);
+  if (b.has_rolling_ratio()) c.non_negative(p + ".rolling_ratio", b.rolling_ratio());
+  if (b.has_poisson_ratio()) c.range(p + ".poisson_ratio", b.poisson_ratio(), 0, 0.5, false, true);
+  if (b.model() == v1::BoulderContacts::MODEL_HERTZ) {
+    if (!b.has_young_modulus())
+      c.fail(p + ".young_modulus", "is required for MODEL_HERTZ: a positive number (Pa)");
+    else
+      c.positive(p + ".young_modulus", b.young_modulus());
+  }
+}
+
+// Boulders (physics/sph-dem.md sections 9, 10): each resolved (diameter >= 2 h), inside the
+// domain, not overlapping another; the random sets placeable; no terrain wall beside them.
+void check_boulders(Checker& c, const v1::ParticlesModel& m, const sph::Config& config, bool h_ok,
+                    bool domain_ok) {
+  if (m.boulders_size() == 0 && m.boulder_sets_size() == 0) return;
+  const double h = config.numerics.h_over_dx * config.spacing;
+  const auto dlo = config.domain.lower, dhi = config.domain.upper;
+  for (int i = 0; i < m.walls_size(); ++i)
+    if (m.walls(i).has_terrain())
+      c.fail("particles.walls[" + std::to_string(i) + "].terrain",
+             "boulders do not yet collide with terrain walls (only box and plane walls): use a "
+             "plane wall, or leave the boulders out");
+  const auto before = c.errors.size();
+  const auto radius_ok = [&](const std::string& field, double r) {
+    c.positive(field, r);
+    if (h_ok && std::isfinite(r) && r > 0 && r < h * (1 - 1e-9))
+      c.fail(field, "must be at least h = " + number(h) +
+                        " m (diameter >= 2 h, section 10.1; about 5 dx for accurate loads), got " +
+                        number(r) + ": refine the spacing or enlarge the boulder");
+  };
+  for (int i = 0; i < m.boulders_size(); ++i) {
+    const auto& b = m.boulders(i);
+    const std::string f = "particles.boulders[" + std::to_string(i) + "]";
+    radius_ok(f + ".radius", b.radius());
+    if (b.has_density()) c.positive(f + ".density", b.density());
+    if (b.has_velocity()) finite_vector(c, f + ".velocity", b.velocity());
+    if (!b.has_centre() || !finite3(b.centre())) {
+      c.fail(f + ".centre", "is required: a finite point (m)");
+      continue;
+    }
+    const auto x = vec3(b.centre());
+    if (domain_ok && !inside(x, dlo, dhi)) c.fail(f + ".centre", "must lie inside the domain");
+    for (int j = 0; j < i; ++j) {
+      const auto& o = m.boulders(j);
+      if (!o.has_centre() || !finite3(o.centre())) continue;
+      const auto y = vec3(o.centre());
+      const double d = std::hypot(x[0] - y[0], x[1] - y[1], x[2] - y[2]);
+      if (d < b.radius() + o.radius())
+        c.fail(f, "overlaps particles.boulders[" + std::to_string(j) + "] (centres " + number(d) +
+                      " m apart, radii " + number(b.radius()) + " and " + number(o.radius()) +
+                      " m)");
+    }
+  }
+  for (int k = 0; k < m.boulder_sets_size(); ++k) {
+    const auto& set = m.boulder_sets(k);
+    const std::string f = "particles.boulder_sets[" + std::to_string(k) + "]";
+    const bool region_ok = check_box(c, f + ".region", set.region(), set.has_region());
+    c.range(f + ".count", set.count(), 1, 10000, false, false);
+    radius_ok(f + ".radius_min", set.radius_min());
+    const double r_max = set.has_radius_max() ? set.radius_max() : set.radius_min();
+    if (set.has_radius_max() && !(std::isfinite(r_max) && r_max >= set.radius_min()))
+      c.fail(f + ".radius_max", "must be at least radius_min = " + number(set.radius_min()) +
+                                    ", got " + number(r_max));
+    if (set.has_density()) c.positive(f + ".density", set.density());
+    if (!region_ok) continue;
+    const auto lo = vec3(set.region().lower()), hi = vec3(set.region().upper());
+    if (domain_ok && !(inside(lo, dlo, dhi) && inside(hi, dlo, dhi)))
+      c.fail(f + ".region", "must lie inside the domain");
+    for (int a = 0; a < 3; ++a)
+      if (std::isfinite(r_max) && hi[a] - lo[a] < 2 * r_max)
+        c.fail(f + ".region", std::string("is narrower along ") + axis_name[a] + " (" +
+                                  number(hi[a] - lo[a]) + " m) than the largest diameter " +
+                                  number(2 * r_max) + " m");
+  }
+  check_contacts(c, m.boulder_contacts());
+  if (c.errors.size() != before || !domain_ok) return;
+  // The periodic minimum image of the DEM needs a period above two diameters plus the skin.
+  const dem::SphereSet spheres = [&] {
+    try {
+      return particles_boulders(m);
+    } catch (const ScenarioError& e) {
+      for (const auto& error : e.errors()) c.fail(error.field, error.reason);
+      return dem::SphereSet{};
+    }
+  }();
+  double r_max = 0, r_min = spheres.size() ? spheres.radius[0] : 0;
+  for (double r : spheres.radius) r_max = std::max(r_max, r), r_min = std::min(r_min, r);
+  for (int a = 0; a < 3; ++a) {
+    if (!config.periodic[a] || spheres.size() == 0) continue;
+    const double need = 2 * (2 * r_max + 0.2 * r_min);
+    if (!(dhi[a] - dlo[a] > need))
+      c.fail(std::string("particles.periodic_") + axis_name[a],
+             "needs a domain longer than " + number(need) +
+                 " m along the axis (two of the largest boulder diameters plus the contact "
+                 "skin), got " +
+                 number(dhi[a] - dlo[a]) + " m");
+  }
+}
+
 void check_particles(Checker& c, const v1::ParticlesModel& m) {
   const sph::Config config = particles_config(m);
   const double dx = m.spacing();
@@ -486,6 +601,8 @@ void check_particles(Checker& c, const v1::ParticlesModel& m) {
         break;
     }
   }
+
+  check_boulders(c, m, config, dx_ok && h_ok, domain_ok);
 }
 
 }  // namespace

@@ -502,6 +502,32 @@ std::vector<runtime::Field> ParticleSolver::fields() const {
   return out;
 }
 
+io::BodySet ParticleSolver::bodies() const {
+  io::BodySet b;
+  if (!dem_) return b;
+  const dem::SphereSet& s = dem_->spheres();
+  const std::size_t n = s.size();
+  std::vector<double> velocity(3 * n), spin(3 * n), orientation(4 * n), force(3 * n), torque(3 * n);
+  b.centres.resize(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      b.centres[3 * i + a] = s.position[i][a];
+      velocity[3 * i + a] = s.velocity[i][a];
+      spin[3 * i + a] = s.angular_velocity[i][a];
+      force[3 * i + a] = boulder_force_[i][a];
+      torque[3 * i + a] = boulder_torque_[i][a];
+    }
+    for (int a = 0; a < 4; ++a) orientation[4 * i + a] = s.orientation[i][a];
+  }
+  b.fields.push_back({"radius", "m", s.radius});
+  b.fields.push_back({"velocity", "m/s", std::move(velocity), 3});
+  b.fields.push_back({"angular_velocity", "rad/s", std::move(spin), 3});
+  b.fields.push_back({"orientation", "1", std::move(orientation), 4});
+  b.fields.push_back({"sph_force", "N", std::move(force), 3});
+  b.fields.push_back({"sph_torque", "N m", std::move(torque), 3});
+  return b;
+}
+
 namespace {
 
 // Whether particle i's state is usable: finite position, velocity and density, density > 0.

@@ -224,6 +224,49 @@ TEST(ResultFileParticles, FieldOfTheWrongSizeThrowsNamingTheFieldAndWritesNothin
   EXPECT_EQ(shape, (std::vector<long>{4, 3}));
 }
 
+// Two boulders with each snapshot: their centres and fields under boulders/, read back with
+// their shapes, and a sidecar result.boulders.xdmf with one Polyvertex of 2 per snapshot. A
+// body field of the wrong size throws and writes nothing.
+TEST(ResultFileParticles, BouldersGoWithEachSnapshotAndTheirOwnXdmf) {
+  TempDir dir("particles_boulders");
+  const auto path = dir.path() / "result.h5";
+  io::BodySet bodies;
+  bodies.centres = {0, 0, 1, 2, 0, 1};
+  bodies.fields.push_back({"radius", "m", {0.5, 0.25}});
+  bodies.fields.push_back({"velocity", "m/s", {1, 0, 0, 0, 0, -1}, 3});
+  bodies.fields.push_back({"orientation", "1", {1, 0, 0, 0, 0, 1, 0, 0}, 4});
+  {
+    io::ResultFile result(path, {"particles", "sph test", "{}"});
+    result.write_mesh(particle_mesh(5, 0.0));
+    result.write_snapshot(particle_mesh(5, 0.0), 0.0, 0, particle_fields(5, 0), {}, &bodies);
+    io::BodySet wrong = bodies;
+    wrong.fields[1].values.pop_back();
+    EXPECT_THROW(
+        result.write_snapshot(particle_mesh(5, 0.1), 0.5, 1, particle_fields(5, 1), {}, &wrong),
+        std::logic_error);
+    EXPECT_EQ(result.snapshot_count(), 1);
+    result.write_snapshot(particle_mesh(5, 0.1), 0.5, 1, particle_fields(5, 1), {}, &bodies);
+  }
+  const auto snapshots = io::list_snapshots(path);
+  ASSERT_EQ(snapshots.size(), 2u);
+  for (int s = 0; s < 2; ++s) {
+    std::vector<long> shape;
+    EXPECT_EQ(io::read_field(path, s, "boulders/points", shape).values, bodies.centres);
+    EXPECT_EQ(shape, (std::vector<long>{2, 3}));
+    EXPECT_EQ(io::read_field(path, s, "boulders/radius", shape).values, bodies.fields[0].values);
+    EXPECT_EQ(shape, (std::vector<long>{2}));
+    io::read_field(path, s, "boulders/orientation", shape);
+    EXPECT_EQ(shape, (std::vector<long>{2, 4}));
+    // The particle fields are listed without the boulders.
+    for (const auto& f : snapshots[s].fields) EXPECT_NE(f, "boulders");
+  }
+  const std::string xdmf = read_text(dir.path() / "result.boulders.xdmf");
+  EXPECT_EQ(tag_problem(xdmf), "");
+  EXPECT_EQ(polyvertex_counts(xdmf), (std::vector<long>{2, 2}));
+  EXPECT_EQ(count(xdmf, "Name=\"radius\""), 2);
+  EXPECT_EQ(count(xdmf, "AttributeType=\"Matrix\""), 2);  // the quaternions
+}
+
 TEST(ResultFileParticles, PolyvertexSnapshotNeedsItsMeshAndANodeCountShape) {
   TempDir dir("particles_misuse");
   io::ResultFile result(dir.path() / "result.h5", {"particles", "sph test", "{}"});

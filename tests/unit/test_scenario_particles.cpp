@@ -313,6 +313,111 @@ TEST(ScenarioParticles, EveryRuleNamesItsField) {
   }
 }
 
+// A 4 cm boulder (R = 4 dx) on the water's floor and a random set of three, R 2-3 cm, in the
+// air above it: the DEM walls are the tank's five closed faces.
+v1::Scenario tank_with_boulders() {
+  auto s = tank();
+  auto* p = s.mutable_particles();
+  p->mutable_domain()->mutable_upper()->set_y(0.2);
+  p->mutable_walls(0)->mutable_box()->mutable_box()->mutable_upper()->set_y(0.2);
+  p->mutable_fluid_blocks(0)->mutable_box()->mutable_upper()->set_y(0.2);
+  auto* b = p->add_boulders();
+  *b->mutable_centre() = vec(0.05, 0.1, 0.04);
+  b->set_radius(0.04);
+  auto* set = p->add_boulder_sets();
+  set_box(set->mutable_region(), vec(0.1, 0, 0.1), vec(0.2, 0.2, 0.2));
+  set->set_count(3);
+  set->set_radius_min(0.02);
+  set->set_radius_max(0.03);
+  set->set_density(1500);
+  return s;
+}
+
+TEST(ScenarioParticles, BouldersBuildWithTheirWallsAndDisplaceTheFluid) {
+  const auto s = tank_with_boulders();
+  ASSERT_EQ(all_errors(s), "");
+  const auto sim = scenario::build_simulation(s);
+  const auto& solver = dynamic_cast<const sph::ParticleSolver&>(*sim);
+  ASSERT_NE(solver.boulders(), nullptr);
+  const auto& spheres = solver.boulders()->spheres();
+  ASSERT_EQ(spheres.size(), 4u);
+  EXPECT_EQ(spheres.radius[0], 0.04);
+  EXPECT_NEAR(spheres.mass[0], 2650 * 4.0 / 3.0 * M_PI * std::pow(0.04, 3), 1e-12);
+  for (std::size_t i = 1; i < 4; ++i) {
+    EXPECT_GE(spheres.radius[i], 0.02);
+    EXPECT_LE(spheres.radius[i], 0.03);
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_GE(spheres.position[i][a] - spheres.radius[i], a == 0 || a == 2 ? 0.1 : 0.0);
+      EXPECT_LE(spheres.position[i][a] + spheres.radius[i], 0.2);
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      const double d = std::hypot(spheres.position[i][0] - spheres.position[j][0],
+                                  spheres.position[i][1] - spheres.position[j][1],
+                                  spheres.position[i][2] - spheres.position[j][2]);
+      EXPECT_GE(d, spheres.radius[i] + spheres.radius[j]);
+    }
+  }
+  // The same seed, the same boulders.
+  const auto again = scenario::particles_boulders(s.particles());
+  EXPECT_EQ(again.position, spheres.position);
+  // The lattice points inside the first boulder (centre on a lattice corner: 280 of them) are
+  // not fluid.
+  EXPECT_EQ(solver.fluid().size(), 10u * 20 * 10 - 280);
+  EXPECT_GT(solver.boulder_markers().size(), 0u);
+  EXPECT_NE(scenario::describe_scenario(s).find("4 boulders"), std::string::npos)
+      << scenario::describe_scenario(s);
+  EXPECT_TRUE(sim->state_is_finite());
+}
+
+TEST(ScenarioParticles, BoulderRulesNameTheirFields) {
+  using Edit = std::function<void(v1::ParticlesModel&)>;
+  struct Case {
+    const char* field;
+    Edit edit;
+  };
+  const Case cases[] = {
+      {"particles.boulders[0].radius",  // below h = 1.3 dx
+       [](auto& p) { p.mutable_boulders(0)->set_radius(0.01); }},
+      {"particles.boulders[0].radius", [](auto& p) { p.mutable_boulders(0)->set_radius(-1); }},
+      {"particles.boulders[0].centre", [](auto& p) { p.mutable_boulders(0)->clear_centre(); }},
+      {"particles.boulders[0].centre",
+       [](auto& p) { *p.mutable_boulders(0)->mutable_centre() = vec(1, 0.1, 0.04); }},
+      {"particles.boulders[0].density", [](auto& p) { p.mutable_boulders(0)->set_density(0); }},
+      {"particles.boulders[1]",
+       [](auto& p) {
+         auto* b = p.add_boulders();
+         *b->mutable_centre() = vec(0.06, 0.1, 0.05);
+         b->set_radius(0.02);
+       }},
+      {"particles.boulder_sets[0].count", [](auto& p) { p.mutable_boulder_sets(0)->set_count(0); }},
+      {"particles.boulder_sets[0].radius_max",
+       [](auto& p) { p.mutable_boulder_sets(0)->set_radius_max(0.015); }},
+      {"particles.boulder_sets[0].region",  // narrower than a diameter
+       [](auto& p) { p.mutable_boulder_sets(0)->mutable_region()->mutable_upper()->set_x(0.15); }},
+      {"particles.boulder_sets[0]",  // 500 spheres of 2-3 cm do not fit in 10 x 20 x 10 cm
+       [](auto& p) { p.mutable_boulder_sets(0)->set_count(500); }},
+      {"particles.boulder_contacts.restitution",
+       [](auto& p) { p.mutable_boulder_contacts()->set_restitution(0); }},
+      {"particles.boulder_contacts.friction",
+       [](auto& p) { p.mutable_boulder_contacts()->set_friction(-1); }},
+      {"particles.boulder_contacts.young_modulus",
+       [](auto& p) { p.mutable_boulder_contacts()->set_model(v1::BoulderContacts::MODEL_HERTZ); }},
+      {"particles.walls[1].terrain",
+       [](auto& p) {
+         auto* t = p.add_walls()->mutable_terrain();
+         t->mutable_terrain()->mutable_plane()->set_slope_deg(0);
+         t->set_x_max(0.2);
+         t->set_y_max(0.2);
+       }},
+  };
+  for (const auto& c : cases) {
+    auto s = tank_with_boulders();
+    c.edit(*s.mutable_particles());
+    EXPECT_TRUE(names(s, c.field)) << c.field << " not named; errors: " << all_errors(s);
+    EXPECT_THROW((void)scenario::build_simulation(s), ScenarioError) << c.field;
+  }
+}
+
 TEST(ScenarioParticles, MessagesGiveTheReason) {
   auto s = tank();
   s.mutable_particles()->mutable_numerics()->set_h_over_dx(2);

@@ -88,3 +88,4 @@ TEST(Examples, ValleyRaster) { run_example("valley_raster.json"); }
 TEST(Examples, FlumeSmpmStart) { run_example("flume_smpm.json", 0.01); }
 // The SPH dam break takes about two minutes on two cores (some 6000 steps): its start here.
 TEST(Examples, DamBreakSphStart) { run_example("dam_break_sph.json", 0.005); }
+TEST(Examples, DamBreakBouldersStart) { run_example("dam_break_boulders.json", 0.005); }

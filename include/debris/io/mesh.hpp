@@ -56,4 +56,13 @@ struct Field {
   int components = 1;  // 1: scalar, 3: vector
 };
 
+// Rigid bodies written with a snapshot (the DEM boulders): their centres, 3 per body, and
+// per-body fields of 1, 3 or 4 components (4: an orientation quaternion w, x, y, z), stored
+// under /snapshots/<index>/boulders/ and shown through their own XDMF sidecar.
+struct BodySet {
+  std::vector<double> centres;
+  std::vector<Field> fields;
+  long count() const { return static_cast<long>(centres.size() / 3); }
+};
+
 }  // namespace debris::io

@@ -55,8 +55,11 @@ class ResultFile {
   // must have the topology written by write_mesh and is not written again. Throws
   // std::logic_error when the mesh's topology differs from write_mesh's, when a polyvertex
   // mesh's field_shape is not {node_count()}, or when a field does not match.
+  // `bodies` (optional): rigid bodies written with the snapshot under boulders/, with their
+  // own sidecar result.boulders.xdmf (a Polyvertex of centres with the body fields).
   void write_snapshot(const Mesh& mesh, double time, long step, const std::vector<Field>& fields,
-                      const std::vector<std::pair<std::string, double>>& diagnostics);
+                      const std::vector<std::pair<std::string, double>>& diagnostics,
+                      const BodySet* bodies = nullptr);
   int snapshot_count() const { return static_cast<int>(snapshots_.size()); }
   Topology topology() const { return topology_; }
   const std::filesystem::path& path() const { return path_; }
@@ -67,14 +70,20 @@ class ResultFile {
   // Writes the snapshot group; `points` (3 per particle) only for polyvertex.
   void write_snapshot_group(const std::vector<double>* points, const std::vector<long>& shape,
                             double time, long step, const std::vector<Field>& fields,
-                            const std::vector<std::pair<std::string, double>>& diagnostics);
+                            const std::vector<std::pair<std::string, double>>& diagnostics,
+                            const BodySet* bodies);
+  void write_bodies(long group, const BodySet& bodies);
   void write_xdmf() const;
+  void write_bodies_xdmf() const;
 
   // What the XDMF sidecar needs of one snapshot.
   struct WrittenSnapshot {
     SnapshotInfo info;
     std::vector<long> shape;      // the fields' shape (without the vector component)
     std::vector<int> components;  // per field
+    long body_count = -1;         // -1: no bodies written with it
+    std::vector<std::string> body_fields;
+    std::vector<int> body_components;
   };
 
   std::filesystem::path path_;
@@ -89,7 +98,8 @@ class ResultFile {
 };
 
 // Reading back (used by the daemon's ReadSnapshot and by tests).
-// SnapshotInfo::fields lists the fields only, not a polyvertex snapshot's "points".
+// SnapshotInfo::fields lists the fields only, not a polyvertex snapshot's "points" nor its
+// bodies (read_field(path, index, "boulders/radius", shape) reads those).
 std::vector<SnapshotInfo> list_snapshots(const std::filesystem::path& path);
 // Values and shape of one dataset of one snapshot, as stored: (rows, columns) of a cell
 // field, {n} or {n, 3} of a particle field, {n, 3} of "points" (a polyvertex snapshot's

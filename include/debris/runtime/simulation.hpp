@@ -28,6 +28,8 @@ class Simulation {
   virtual Diagnostics diagnostics() const = 0;
   virtual io::Mesh mesh() const = 0;
   virtual std::vector<Field> fields() const = 0;
+  // Rigid bodies to write with each snapshot (the DEM boulders); none by default.
+  virtual io::BodySet bodies() const { return {}; }
   // False once any state value is NaN or infinite (or otherwise unphysical, e.g. a density
   // <= 0).
   virtual bool state_is_finite() const = 0;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "debris/core/error.hpp"
+#include "debris/dem/system.hpp"
 #include "debris/runtime/simulation.hpp"
 #include "debris/shallow/config.hpp"
 #include "debris/sph/config.hpp"
@@ -29,6 +30,15 @@ double particles_reference_speed(const v1::ParticlesModel& model);
 
 // Marker layers behind a wall: ceil(2 h / dx), 3 at the default h_over_dx (section 5).
 int particles_marker_layers(const v1::ParticlesModel& model);
+
+// The boulders of a particle scenario: the individual ones, then each random set placed by
+// random sequential addition (seeded). Throws ScenarioError naming the set when its spheres
+// do not fit into its region without overlap.
+dem::SphereSet particles_boulders(const v1::ParticlesModel& model);
+
+// The boulders' contact settings with every default applied (gravity, periodic axes and box
+// are the SPH model's and set by its solver).
+dem::DemConfig particles_contacts(const v1::ParticlesModel& model);
 
 // Every problem with a scenario: validate_scenario, then the checks that need the model's
 // configuration (the shallow model's initial mass inside its grid). Empty when it can be built.

@@ -50,6 +50,9 @@ class ParticleSolver final : public runtime::Simulation {
   runtime::Diagnostics diagnostics() const override;
   io::Mesh mesh() const override;
   std::vector<runtime::Field> fields() const override;
+  // The boulders: centres, radius, velocity, angular velocity, orientation, and the SPH force
+  // and torque of the last evaluation.
+  io::BodySet bodies() const override;
   // False at a NaN or infinite position, velocity or density, or a density <= 0.
   bool state_is_finite() const override;
   // The first such particle: its id, position and the offending value.
