@@ -4,6 +4,8 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <thread>
 
@@ -152,7 +154,19 @@ class TerminalObserver : public runtime::RunObserver {
   bool terminal_;
 };
 
-int run_local(const std::string& file, const std::string& out_dir, const Options& o) {
+// Writes the gauges of a result file as CSV to `out` (atomically: a new file renamed).
+void write_gauges_csv(const std::filesystem::path& result, const std::filesystem::path& out) {
+  const std::string csv = io::gauges_csv(result);
+  const auto partial = std::filesystem::path(out.string() + ".partial");
+  {
+    std::ofstream f(partial, std::ios::trunc);
+    f << csv;
+    if (!f) throw std::runtime_error("cannot write " + partial.string());
+  }
+  std::filesystem::rename(partial, out);
+}
+
+int run_local(const std::string& file, const std::string& out_dir, bool gauges, const Options& o) {
   const auto scenario = scenario::load_scenario_file(file);
   scenario::require_valid(scenario);
   TerminalObserver observer(o.json);
@@ -165,8 +179,12 @@ int run_local(const std::string& file, const std::string& out_dir, const Options
     std::cerr << (on_terminal() ? "\n" : "") << "run failed: " << e.what() << std::endl;
     return run_failed;
   }
+  if (gauges)
+    write_gauges_csv(std::filesystem::path(out_dir) / "result.h5",
+                     std::filesystem::path(out_dir) / "gauges.csv");
   if (!o.json)
-    std::cout << (on_terminal() ? "\n" : "") << "results: " << out_dir << "/result.h5" << std::endl;
+    std::cout << (on_terminal() ? "\n" : "") << "results: " << out_dir << "/result.h5"
+              << (gauges ? ", " + out_dir + "/gauges.csv" : "") << std::endl;
   return ok;
 }
 
@@ -192,7 +210,16 @@ int validate_local(const std::string& file, const Options& o) {
 }
 
 int fetch(client::Client& c, const std::string& id, const std::string& out, int snapshot,
-          const std::vector<std::string>& fields, const Options& o) {
+          const std::vector<std::string>& fields, bool gauges, const Options& o) {
+  if (gauges) {
+    // The gauges come with result.h5: download it beside `out`, convert, remove it.
+    const auto result = std::filesystem::path(out + ".result.h5");
+    c.download_result(id, result.string());
+    write_gauges_csv(result, out);
+    std::filesystem::remove(result);
+    if (!o.json) std::cout << out << ": gauges of " << id << " (CSV)\n";
+    return ok;
+  }
   if (snapshot < -1) {
     const long bytes = c.download_result(id, out);
     if (!o.json) std::cout << out << ": " << bytes << " bytes (result.h5 of " << id << ")\n";
@@ -244,14 +271,18 @@ int main(int argc, char** argv) {
   fetch_cmd->add_option("-o,--output", out, "Output file")->required();
   fetch_cmd->add_option("--snapshot", snapshot, "Snapshot index (-1: latest) instead of the file");
   fetch_cmd->add_option("--fields", fields, "Fields of the snapshot (default all)")->delimiter(',');
+  bool gauges = false;
+  fetch_cmd->add_flag("--gauges", gauges, "The gauges (time series) as CSV instead of the file");
   auto* run = app.add_subcommand("run", "Run a scenario in this process (no daemon)");
   run->add_option("FILE", file)->required();
   run->add_option("-o,--output", out, "Output directory")->required();
+  run->add_flag("--gauges-csv", gauges,
+                "Also write the gauges as gauges.csv in the output directory");
 
   CLI11_PARSE(app, argc, argv);
   try {
     if (*validate) return validate_local(file, o);
-    if (*run) return run_local(file, out, o);
+    if (*run) return run_local(file, out, gauges, o);
     client::Client c(o.server);
     if (*submit) {
       const auto scenario = scenario::load_scenario_file(file);
@@ -301,7 +332,7 @@ int main(int argc, char** argv) {
       if (!o.json) std::cout << id << ": deleted" << std::endl;
       return ok;
     }
-    if (*fetch_cmd) return fetch(c, id, out, snapshot, fields, o);
+    if (*fetch_cmd) return fetch(c, id, out, snapshot, fields, gauges, o);
   } catch (const ScenarioError& e) {
     for (const auto& fe : e.errors())
       std::cerr << (file.empty() ? "" : file + ": ") << describe({fe}) << std::endl;

@@ -368,6 +368,27 @@ void DemSystem::set_external_loads(const std::vector<Vec3>& force,
   }
 }
 
+std::vector<Vec3> DemSystem::contact_forces() const {
+  const std::size_t n = spheres_.size();
+  std::vector<Vec3> f(n, Vec3{});
+  for (std::size_t i = 0; i < n; ++i) {
+    for (long k = pair_start_[i]; k < pair_start_[i + 1]; ++k) {
+      const ContactResult& r = loads_[pair_entry_[k] / 2];
+      f[i] += pair_entry_[k] % 2 == 0 ? r.force : -r.force;
+    }
+  }
+  return f;
+}
+
+std::vector<Vec3> DemSystem::wall_forces() const {
+  std::vector<Vec3> f(walls_.size(), Vec3{});
+  const std::size_t n = spheres_.size();
+  for (std::size_t p = 0; p < pairs_.size(); ++p) {
+    if (pairs_[p].j >= n) f[pairs_[p].j - n] -= loads_[p].force;  // the wall gets -F
+  }
+  return f;
+}
+
 long DemSystem::contact_count() const {
   long c = 0;
   for (unsigned char t : touching_) c += t;

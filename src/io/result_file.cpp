@@ -2,6 +2,7 @@
 
 #include <hdf5.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -375,6 +376,38 @@ void ResultFile::append_diagnostics(
   for (const auto& [name, value] : diagnostics) append_value(group, name, value);
 }
 
+void ResultFile::append_gauges(double time, long step, const std::vector<Gauge>& gauges) {
+  std::lock_guard lock(hdf5_mutex());
+  if (gauge_names_.empty()) {
+    // Links in creation order, so that the columns read back in the order recorded.
+    Handle props(H5Pcreate(H5P_GROUP_CREATE), H5Pclose, "group properties");
+    check(H5Pset_link_creation_order(props, H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED),
+          "creation order");
+    Handle group(H5Gcreate2(file_, "/gauges", H5P_DEFAULT, props, H5P_DEFAULT), H5Gclose,
+                 "group /gauges");
+    for (const auto& g : gauges) {
+      if (g.name == "time" || g.name == "step" || g.name.find(',') != std::string::npos)
+        throw std::logic_error("gauge name " + g.name + " is reserved or has a comma");
+      gauge_names_.push_back(g.name);
+    }
+    append_value(group, "time", time);
+    append_value(group, "step", static_cast<double>(step));
+    for (const auto& g : gauges) {
+      append_value(group, g.name, g.value);
+      Handle set(H5Dopen2(group, g.name.c_str(), H5P_DEFAULT), H5Dclose, g.name);
+      write_string_attribute(set, "units", g.units);
+    }
+    return;
+  }
+  bool same = gauges.size() == gauge_names_.size();
+  for (std::size_t k = 0; same && k < gauges.size(); ++k) same = gauges[k].name == gauge_names_[k];
+  if (!same) throw std::logic_error("the gauges differ from those of the first row");
+  Handle group(H5Gopen2(file_, "/gauges", H5P_DEFAULT), H5Gclose, "group /gauges");
+  append_value(group, "time", time);
+  append_value(group, "step", static_cast<double>(step));
+  for (const auto& g : gauges) append_value(group, g.name, g.value);
+}
+
 void ResultFile::write_xdmf() const {
   const std::string h5 = path_.filename().string();
   std::ostringstream x;
@@ -461,6 +494,50 @@ Field read_field(const std::filesystem::path& path, int index, const std::string
   if (H5Aexists(set, "components") > 0)
     field.components = read_scalar_attribute<int>(set, "components", H5T_NATIVE_INT);
   return field;
+}
+
+std::string gauges_csv(const std::filesystem::path& path) {
+  std::lock_guard lock(hdf5_mutex());
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+              "open " + path.string());
+  if (H5Lexists(file, "/gauges", H5P_DEFAULT) <= 0) return "time (s),step\n";
+  Handle group(H5Gopen2(file, "/gauges", H5P_DEFAULT), H5Gclose, "group /gauges");
+  H5G_info_t info;
+  check(H5Gget_info(group, &info), "group info");
+  std::vector<std::vector<double>> columns;
+  std::string header;
+  for (hsize_t k = 0; k < info.nlinks; ++k) {
+    const ssize_t length =
+        H5Lget_name_by_idx(group, ".", H5_INDEX_CRT_ORDER, H5_ITER_INC, k, nullptr, 0, H5P_DEFAULT);
+    std::string name(static_cast<std::size_t>(length), '\0');
+    H5Lget_name_by_idx(group, ".", H5_INDEX_CRT_ORDER, H5_ITER_INC, k, name.data(), name.size() + 1,
+                       H5P_DEFAULT);
+    Handle set(H5Dopen2(group, name.c_str(), H5P_DEFAULT), H5Dclose, name);
+    const std::string units = name == "time"   ? "s"
+                              : name == "step" ? ""
+                                               : read_string_attribute(set, "units");
+    header += (k ? "," : "") + name + (units.empty() ? "" : " (" + units + ")");
+    hsize_t size = 0;
+    {
+      Handle space(H5Dget_space(set), H5Sclose, "space");
+      H5Sget_simple_extent_dims(space, &size, nullptr);
+    }
+    std::vector<double> values(size);
+    if (size > 0)
+      check(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+            name.c_str());
+    columns.push_back(std::move(values));
+  }
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << header << '\n';
+  const std::size_t rows = columns.empty() ? 0 : columns.front().size();
+  for (std::size_t r = 0; r < rows; ++r) {
+    for (std::size_t c = 0; c < columns.size(); ++c)
+      csv << (c ? "," : "") << (r < columns[c].size() ? columns[c][r] : std::nan(""));
+    csv << '\n';
+  }
+  return csv.str();
 }
 
 std::string read_file_bytes(const std::filesystem::path& path) {

@@ -74,9 +74,11 @@ void report_warning(const Simulation& simulation, RunObserver& observer, bool& w
 }  // namespace
 
 RunLoopOptions loop_options(const v1::Scenario& scenario) {
-  return {scenario.end_time(),
-          scenario.output_interval(),
-          {scenario.output_times().begin(), scenario.output_times().end()}};
+  RunLoopOptions o{scenario.end_time(),
+                   scenario.output_interval(),
+                   {scenario.output_times().begin(), scenario.output_times().end()}};
+  if (scenario.has_gauge_interval()) o.gauge_interval = scenario.gauge_interval();
+  return o;
 }
 
 std::vector<double> output_schedule(const RunLoopOptions& options) {
@@ -101,6 +103,17 @@ RunOutcome run_loop(Simulation& simulation, io::ResultFile& result, const RunLoo
   const auto schedule = output_schedule(options);
   const double tolerance = 1e-9 * options.output_interval;
   result.write_mesh(simulation.mesh());
+  // Gauges at t = 0 and then once per gauge interval (the first step at or past each multiple).
+  const double gauge_interval =
+      options.gauge_interval > 0 ? options.gauge_interval : 0.1 * options.output_interval;
+  double next_gauge = 0.0;
+  const auto record_gauges = [&] {
+    if (simulation.time() < next_gauge - tolerance) return;
+    const auto gauges = simulation.gauges();
+    if (!gauges.empty()) result.append_gauges(simulation.time(), simulation.step_count(), gauges);
+    next_gauge = (std::floor(simulation.time() / gauge_interval + 1e-9) + 1) * gauge_interval;
+  };
+  record_gauges();
   write_snapshot(simulation, result, observer);
   observer.on_progress(progress_of(simulation, options, start, 0.0));
   auto last_report = Clock::now();
@@ -128,6 +141,7 @@ RunOutcome run_loop(Simulation& simulation, io::ResultFile& result, const RunLoo
                                  ", t = " + std::to_string(simulation.time()) + " s" +
                                  (problem.empty() ? "" : ": " + problem));
       }
+      record_gauges();
       if (std::chrono::duration<double>(Clock::now() - last_report).count() >=
           options.progress_interval_s) {
         observer.on_progress(progress_of(simulation, options, start, dt));

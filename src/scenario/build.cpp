@@ -136,7 +136,8 @@ long lattice_points(double length, double dx) {
   return std::max(0L, static_cast<long>(std::floor(length / dx + 1e-9)));
 }
 
-// Fluid particles of the blocks, without building them.
+}  // namespace
+
 double fluid_particle_count(const v1::ParticlesModel& m) {
   double n = 0;
   for (const auto& block : m.fluid_blocks()) {
@@ -148,6 +149,8 @@ double fluid_particle_count(const v1::ParticlesModel& m) {
   }
   return n;
 }
+
+namespace {
 
 std::unique_ptr<runtime::Simulation> build_particles(const v1::ParticlesModel& m) {
   const sph::Config config = particles_config(m);
@@ -177,6 +180,7 @@ std::unique_ptr<runtime::Simulation> build_particles(const v1::ParticlesModel& m
     clip.upper[a] += layers * dx;
   }
   sph::MarkerSet markers;
+  std::vector<std::uint16_t> plane_wall;  // the scenario wall of each DEM plane
   // The same walls stop the boulders (physics/sph-dem.md section 9.1): a tank's closed faces
   // and the planes as DEM plane walls, at the walls' surfaces.
   std::vector<dem::PlaneWall> dem_walls;
@@ -201,6 +205,7 @@ std::unique_ptr<runtime::Simulation> build_particles(const v1::ParticlesModel& m
           plane.normal = {0, 0, 0};
           plane.normal[a] = face % 2 == 0 ? 1.0 : -1.0;  // into the tank
           dem_walls.push_back(plane);
+          plane_wall.push_back(static_cast<std::uint16_t>(w));
         }
         break;
       }
@@ -208,6 +213,7 @@ std::unique_ptr<runtime::Simulation> build_particles(const v1::ParticlesModel& m
         sph::add_plane_wall(markers, vec3(wall.plane().point()), vec3(wall.plane().normal()), clip,
                             dx, layers);
         dem_walls.push_back({vec3(wall.plane().point()), vec3(wall.plane().normal())});
+        plane_wall.push_back(static_cast<std::uint16_t>(w));
         break;
       case v1::Wall::kTerrain: {
         const auto& t = wall.terrain();
@@ -231,9 +237,11 @@ std::unique_ptr<runtime::Simulation> build_particles(const v1::ParticlesModel& m
       case v1::Wall::SHAPE_NOT_SET:
         break;
     }
+    markers.wall.resize(markers.size(), static_cast<std::uint16_t>(w));  // this wall's markers
   }
   sph::Boulders boulders;
-  boulders.spheres = particles_boulders(m);
+  boulders.spheres = particles_boulders(m, &boulders.tracked);
+  boulders.plane_wall = std::move(plane_wall);
   boulders.contacts = particles_contacts(m);
   boulders.walls = std::move(dem_walls);
   // The markers sit on the lattice of the first fluid block (section 10.2).
@@ -381,15 +389,21 @@ double particles_reference_speed(const v1::ParticlesModel& m) {
   return 2.0 * std::sqrt(g_norm * height);  // the ideal dam-break front speed (section 4.2)
 }
 
-dem::SphereSet particles_boulders(const v1::ParticlesModel& m) {
+dem::SphereSet particles_boulders(const v1::ParticlesModel& m,
+                                  std::vector<unsigned char>* tracked) {
   dem::SphereSet s;
+  std::vector<unsigned char> track;
   for (const auto& b : m.boulders()) {
     const std::size_t i =
         s.add(vec3(b.centre()), b.radius(), b.has_density() ? b.density() : 2650.0, b.fixed());
     if (!b.fixed()) s.velocity[i] = vec3(b.velocity());
+    track.push_back(b.track() ? 1 : 0);
   }
-  for (int k = 0; k < m.boulder_sets_size(); ++k)
+  for (int k = 0; k < m.boulder_sets_size(); ++k) {
     place_boulder_set(m.boulder_sets(k), "particles.boulder_sets[" + std::to_string(k) + "]", s);
+    track.resize(s.size(), m.boulder_sets(k).track() ? 1 : 0);
+  }
+  if (tracked) *tracked = std::move(track);
   return s;
 }
 
@@ -420,6 +434,7 @@ sph::Config particles_config(const v1::ParticlesModel& m) {
   if (m.has_gravity()) c.gravity = vec3(m.gravity());
   c.domain = box_of(m.domain());
   c.periodic = {m.periodic_x(), m.periodic_y(), m.periodic_z()};
+  c.tracked_particles = {m.tracked_particles().begin(), m.tracked_particles().end()};
 
   const auto& f = m.fluid();
   c.fluid.reference_density = f.has_density() ? f.density() : 1000.0;

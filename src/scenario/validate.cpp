@@ -603,6 +603,15 @@ void check_particles(Checker& c, const v1::ParticlesModel& m) {
   }
 
   check_boulders(c, m, config, dx_ok && h_ok, domain_ok);
+
+  // Tracked particles are ids of the fluid blocks' particles.
+  const double particles = fluid_particle_count(m);
+  for (int i = 0; i < m.tracked_particles_size(); ++i)
+    if (blocks_ok && dx_ok && !(m.tracked_particles(i) < particles))
+      c.fail("particles.tracked_particles[" + std::to_string(i) + "]",
+             "is not a particle id: the fluid blocks hold " + number(particles) +
+                 " particles (ids 0 to " + number(particles - 1) + "), got " +
+                 number(m.tracked_particles(i)));
 }
 
 }  // namespace
@@ -620,6 +629,13 @@ std::vector<FieldError> validate_scenario(const v1::Scenario& s) {
   for (int i = 0; i < s.output_times_size(); ++i)
     c.range("output_times[" + std::to_string(i) + "]", s.output_times(i), 0, s.end_time(), true,
             false);
+  if (s.has_gauge_interval()) {
+    c.positive("gauge_interval", s.gauge_interval());
+    if (std::isfinite(s.end_time()) && s.gauge_interval() > 0 &&
+        s.end_time() / s.gauge_interval() > 1e6)
+      c.fail("gauge_interval", "gives more than 1e6 gauge records for end_time " +
+                                   number(s.end_time()) + ": use a longer interval");
+  }
   if (s.has_particles()) {
     check_particles(c, s.particles());
     return c.errors;

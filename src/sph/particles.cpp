@@ -28,6 +28,7 @@ void for_each_marker_array(Set& s, F&& f) {
     f(*a);
   }
   f(s.cell);
+  f(s.wall);
 }
 
 template <typename T>

@@ -93,6 +93,8 @@ ParticleSolver::ParticleSolver(const Config& config, ParticleSet fluid, MarkerSe
       invalid("every particle needs a positive density and mass");
     }
   }
+  markers_.wall.resize(markers_.size(), 0);
+  for (std::uint16_t w : markers_.wall) wall_count_ = std::max(wall_count_, w + 1);
   // Markers never move: sort them once.
   std::vector<std::uint32_t> cells;
   const auto order = sort_by_cell(grid_, markers_.x, markers_.y, markers_.z, cells, marker_cells_);
@@ -110,6 +112,12 @@ ParticleSolver::ParticleSolver(const Config& config, ParticleSet fluid, MarkerSe
 ParticleSolver::~ParticleSolver() = default;
 
 void ParticleSolver::add_boulders(Boulders boulders) {
+  tracked_boulders_ = boulders.tracked;
+  tracked_boulders_.resize(boulders.spheres.size(), 0);
+  plane_wall_ = boulders.plane_wall;
+  for (std::size_t k = plane_wall_.size(); k < boulders.walls.size(); ++k)
+    plane_wall_.push_back(static_cast<std::uint16_t>(k));
+  for (std::uint16_t w : plane_wall_) wall_count_ = std::max(wall_count_, w + 1);
   dem::DemConfig d = boulders.contacts;
   d.gravity = config_.gravity;
   d.periodic = config_.periodic;
@@ -500,6 +508,61 @@ std::vector<runtime::Field> ParticleSolver::fields() const {
   out.push_back({"phase", "1", std::move(phase)});
   out.push_back({"id", "1", std::move(id)});
   return out;
+}
+
+std::vector<io::Gauge> ParticleSolver::gauges() const {
+  std::vector<io::Gauge> g;
+  const auto add3 = [&](const std::string& name, const char* units, const dem::Vec3& v) {
+    g.push_back({name + "_x", units, v[0]});
+    g.push_back({name + "_y", units, v[1]});
+    g.push_back({name + "_z", units, v[2]});
+  };
+  std::vector<dem::Vec3> wall_force(static_cast<std::size_t>(wall_count_), dem::Vec3{});
+  if (dem_) {
+    const dem::SphereSet& s = dem_->spheres();
+    const std::vector<dem::Vec3> contact = dem_->contact_forces();
+    for (std::size_t b = 0; b < s.size(); ++b) {
+      const std::string name = "boulder_" + std::to_string(b);
+      if (tracked_boulders_[b]) {
+        g.push_back({name + "_x", "m", s.position[b][0]});
+        g.push_back({name + "_y", "m", s.position[b][1]});
+        g.push_back({name + "_z", "m", s.position[b][2]});
+        g.push_back({name + "_vx", "m/s", s.velocity[b][0]});
+        g.push_back({name + "_vy", "m/s", s.velocity[b][1]});
+        g.push_back({name + "_vz", "m/s", s.velocity[b][2]});
+      }
+      add3(name + "_sph_force", "N", boulder_force_[b]);
+      add3(name + "_sph_torque", "N m", boulder_torque_[b]);
+      add3(name + "_contact_force", "N", contact[b]);
+    }
+    g.push_back({"boulders_kinetic_energy", "J", dem_->kinetic_energy()});
+    g.push_back({"boulders_potential_energy", "J", dem_->potential_energy()});
+    const std::vector<dem::Vec3> planes = dem_->wall_forces();
+    for (std::size_t k = 0; k < planes.size(); ++k) wall_force[plane_wall_[k]] += planes[k];
+  }
+  if (markers_.size() > 0 && wall_count_ > 0) {
+    // The fluid's force on each wall: the reactions on its markers (section 5).
+    std::vector<double> fx, fy, fz;
+    marker_reactions(grid_, fluid_, fluid_cells_, {&markers_, &marker_cells_}, force_parameters_,
+                     fx, fy, fz);
+    for (std::size_t k = 0; k < markers_.size(); ++k)
+      wall_force[markers_.wall[k]] += dem::Vec3{fx[k], fy[k], fz[k]};
+  }
+  for (int w = 0; w < wall_count_; ++w)
+    add3("wall_" + std::to_string(w) + "_force", "N", wall_force[w]);
+  if (!config_.tracked_particles.empty()) {
+    std::vector<dem::Vec3> at(config_.tracked_particles.size(),
+                              dem::Vec3{std::nan(""), std::nan(""), std::nan("")});
+    for (std::size_t i = 0; i < fluid_.size(); ++i) {
+      for (std::size_t t = 0; t < at.size(); ++t) {
+        if (fluid_.id[i] == config_.tracked_particles[t])
+          at[t] = {fluid_.x[i], fluid_.y[i], fluid_.z[i]};
+      }
+    }
+    for (std::size_t t = 0; t < at.size(); ++t)
+      add3("particle_" + std::to_string(config_.tracked_particles[t]), "m", at[t]);
+  }
+  return g;
 }
 
 io::BodySet ParticleSolver::bodies() const {

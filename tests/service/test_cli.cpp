@@ -83,6 +83,30 @@ TEST(Cli, ParticlesExampleLocalRun) {
   std::filesystem::remove_all(dir);
 }
 
+// The boulder example runs locally with its gauges as CSV: a header with units, one row at
+// t = 0 and one per gauge interval.
+TEST(Cli, BoulderExampleWritesItsGaugesAsCsv) {
+  const auto dir = test_support::fresh_dir("cli_boulders");
+  auto s = scenario::load_scenario_file(std::filesystem::path(DEBRIS_SOURCE_DIR) /
+                                        "examples/dam_break_boulders.json");
+  s.set_end_time(0.002);
+  s.set_output_interval(0.002);
+  s.set_gauge_interval(0.001);
+  const auto path = dir / "boulders.json";
+  std::ofstream(path) << scenario::to_json(s);
+  const auto run =
+      cli("run " + path.string() + " -o " + (dir / "out").string() + " --gauges-csv", dir);
+  EXPECT_EQ(run.code, 0) << run.out;
+  std::ifstream csv(dir / "out/gauges.csv");
+  std::string header, row;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("time (s),step,boulder_0_sph_force_x (N),", 0), 0u) << header;
+  int rows = 0;
+  while (std::getline(csv, row)) ++rows;
+  EXPECT_EQ(rows, 3);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Cli, ExitCodesAgainstADaemon) {
   const auto dir = test_support::fresh_dir("cli_remote");
   EXPECT_EQ(cli("--server 127.0.0.1:1 list", dir).code, 5) << "cannot connect";
@@ -103,6 +127,13 @@ TEST(Cli, ExitCodesAgainstADaemon) {
   EXPECT_EQ(cli(server + "fetch " + id + " --snapshot 2 -o " + (dir / "s.h5").string(), dir).code,
             0);
   EXPECT_TRUE(std::filesystem::exists(dir / "s.h5"));
+  // A shallow run has no gauges: the CSV is its header.
+  EXPECT_EQ(cli(server + "fetch " + id + " --gauges -o " + (dir / "g.csv").string(), dir).code, 0);
+  std::ifstream gauges(dir / "g.csv");
+  std::string header;
+  std::getline(gauges, header);
+  EXPECT_EQ(header, "time (s),step");
+  EXPECT_FALSE(std::filesystem::exists(dir / "g.csv.result.h5"));
   const auto watched = cli(server + "--json watch " + id, dir);
   EXPECT_EQ(watched.code, 0);
   EXPECT_NE(watched.out.find("\"progress\""), std::string::npos);

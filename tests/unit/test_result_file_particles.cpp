@@ -267,6 +267,26 @@ TEST(ResultFileParticles, BouldersGoWithEachSnapshotAndTheirOwnXdmf) {
   EXPECT_EQ(count(xdmf, "AttributeType=\"Matrix\""), 2);  // the quaternions
 }
 
+// Gauges: one dataset per name under /gauges beside time and step, read back as CSV in the
+// order recorded with the units in the header; a row with other names throws.
+TEST(ResultFileParticles, GaugesReadBackAsCsvInTheirOrder) {
+  TempDir dir("particles_gauges");
+  const auto path = dir.path() / "result.h5";
+  {
+    io::ResultFile result(path, {"particles", "sph test", "{}"});
+    EXPECT_EQ(io::gauges_csv(path), "time (s),step\n");
+    result.append_gauges(0.0, 0, {{"zeta", "N", 1.5}, {"alpha", "m", -2}});
+    result.append_gauges(0.25, 7, {{"zeta", "N", 2.5}, {"alpha", "m", 0.125}});
+    EXPECT_THROW(result.append_gauges(0.5, 9, {{"alpha", "m", 1}}), std::logic_error);
+    EXPECT_THROW(result.append_gauges(0.5, 9, {{"alpha", "m", 1}, {"zeta", "N", 1}}),
+                 std::logic_error);
+  }
+  EXPECT_EQ(io::gauges_csv(path),
+            "time (s),step,zeta (N),alpha (m)\n"
+            "0,0,1.5,-2\n"
+            "0.25,7,2.5,0.125\n");
+}
+
 TEST(ResultFileParticles, PolyvertexSnapshotNeedsItsMeshAndANodeCountShape) {
   TempDir dir("particles_misuse");
   io::ResultFile result(dir.path() / "result.h5", {"particles", "sph test", "{}"});

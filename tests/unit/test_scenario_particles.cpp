@@ -367,6 +367,16 @@ TEST(ScenarioParticles, BouldersBuildWithTheirWallsAndDisplaceTheFluid) {
   EXPECT_NE(scenario::describe_scenario(s).find("4 boulders"), std::string::npos)
       << scenario::describe_scenario(s);
   EXPECT_TRUE(sim->state_is_finite());
+  // Gauges: every boulder's loads, the energies, each wall (one tank), no tracked particle.
+  const auto gauges = sim->gauges();
+  EXPECT_EQ(gauges.size(), 4u * 9 + 2 + 3);
+  EXPECT_EQ(gauges.front().name, "boulder_0_sph_force_x");
+  EXPECT_EQ(gauges.back().name, "wall_0_force_z");
+  auto timed = s;
+  timed.set_gauge_interval(0);
+  EXPECT_TRUE(names(timed, "gauge_interval"));
+  timed.set_gauge_interval(1e-9);  // 1e7 records
+  EXPECT_TRUE(names(timed, "gauge_interval"));
 }
 
 TEST(ScenarioParticles, BoulderRulesNameTheirFields) {
@@ -402,6 +412,11 @@ TEST(ScenarioParticles, BoulderRulesNameTheirFields) {
        [](auto& p) { p.mutable_boulder_contacts()->set_friction(-1); }},
       {"particles.boulder_contacts.young_modulus",
        [](auto& p) { p.mutable_boulder_contacts()->set_model(v1::BoulderContacts::MODEL_HERTZ); }},
+      {"particles.tracked_particles[1]",  // the tank holds 2000 particles
+       [](auto& p) {
+         p.add_tracked_particles(5);
+         p.add_tracked_particles(2000);
+       }},
       {"particles.walls[1].terrain",
        [](auto& p) {
          auto* t = p.add_walls()->mutable_terrain();

@@ -59,11 +59,12 @@ ParticleArrays arrays_of(ParticleSet& s) {
 // A new member must be added to for_each_particle_array in particles.cpp (and here).
 static_assert(sizeof(ParticleSet) == 23 * sizeof(std::vector<double>),
               "ParticleSet changed: update for_each_particle_array and these tests");
-static_assert(sizeof(MarkerSet) == 14 * sizeof(std::vector<double>),
+static_assert(sizeof(MarkerSet) == 15 * sizeof(std::vector<double>),
               "MarkerSet changed: update for_each_marker_array and these tests");
 
 constexpr std::size_t kParticleBytes = 18 * sizeof(double) + 2 * sizeof(std::uint32_t) + 3;
-constexpr std::size_t kMarkerBytes = 13 * sizeof(double) + sizeof(std::uint32_t);
+constexpr std::size_t kMarkerBytes =
+    13 * sizeof(double) + sizeof(std::uint32_t) + sizeof(std::uint16_t);
 
 // Value of array a for the particle with original index p (flags are kept 0 or 1 separately).
 double real_value(std::size_t a, std::uint32_t p) { return 1000.0 * (a + 1) + p + 0.25; }
@@ -243,7 +244,10 @@ TEST(SphMarkerSet, AddPermuteAndBytes) {
   for (std::size_t a = 0; a < reals.size(); ++a) {
     for (std::uint32_t k = 0; k < n; ++k) (*reals[a].second)[k] = real_value(a, k);
   }
+  ASSERT_EQ(m.wall.size(), n);
+  EXPECT_EQ(m.wall[3], 0);  // wall 0 unless the builder says otherwise
   for (std::uint32_t k = 0; k < n; ++k) m.cell[k] = word_value(0, k);
+  for (std::uint32_t k = 0; k < n; ++k) m.wall[k] = static_cast<std::uint16_t>(10 + k);
   const std::vector<std::uint32_t> order = {7, 2, 5, 0, 6, 1, 3, 4};
   m.permute(order);
   for (std::uint32_t k = 0; k < n; ++k) {
@@ -252,6 +256,7 @@ TEST(SphMarkerSet, AddPermuteAndBytes) {
           << reals[a].first << "[" << k << "]";
     }
     EXPECT_EQ(m.cell[k], word_value(0, order[k])) << "cell[" << k << "]";
+    EXPECT_EQ(m.wall[k], 10 + order[k]) << "wall[" << k << "]";
   }
   EXPECT_GE(m.bytes(), n * kMarkerBytes);
   m.shrink_to_fit();

@@ -2,6 +2,7 @@
 // (runtime::run_scenario), conserving volume (inside + outflowed) and staying finite.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -73,6 +74,18 @@ void run_example(const std::string& name, double end_time = 0) {
     EXPECT_EQ(shape, (std::vector<long>{static_cast<long>(n), 3}));
     for (double v : points.values) EXPECT_TRUE(std::isfinite(v));
     for (double v : velocity.values) EXPECT_TRUE(std::isfinite(v));
+    const auto boulders = scenario.particles().boulders_size();
+    if (boulders > 0) {
+      // The boulders go with every snapshot; the gauges are recorded at t = 0 and every
+      // output_interval / 10 (the default), the boulders' forces among them.
+      io::read_field(dir / "result.h5", snapshots.back().index, "boulders/points", shape);
+      EXPECT_EQ(shape, (std::vector<long>{boulders, 3}));
+      EXPECT_TRUE(std::filesystem::exists(dir / "result.boulders.xdmf"));
+      const std::string csv = io::gauges_csv(dir / "result.h5");
+      EXPECT_EQ(csv.rfind("time (s),step,boulder_0_sph_force_x (N),", 0), 0u) << csv;
+      EXPECT_NE(csv.find(",wall_0_force_z (N)"), std::string::npos);
+      EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 1 + 10) << csv;
+    }
   }
   std::filesystem::remove_all(dir);
 }

@@ -28,6 +28,8 @@ struct BuoyancyResult {
   double displaced_volume;           // the lattice volume the boulder took from the fluid
   double max_speed;                  // of the fluid over the averaging window, / sqrt(g H)
   double closest;                    // nearest fluid particle to the centre at the end, / R
+  double wall_force_z;               // the tank's gauge wall_0_force_z, averaged likewise
+  double fluid_weight;               // M_fluid |g|
 };
 
 // A sphere of radius R = `radius_dx` dx, fixed at the centre of a tank of still water (depth H =
@@ -66,12 +68,16 @@ BuoyancyResult submerged_boulder(double radius_dx, double h_over_dx) {
     r.force_y += f[1];
     r.force_z += f[2];
     r.torque += dem::norm(t);
+    for (const auto& g : s.gauges())
+      if (g.name == "wall_0_force_z") r.wall_force_z += g.value;
     r.max_speed = std::max(r.max_speed, test::sph_diagnostic(s, "max_speed"));
     ++samples;
   });
   r.force_x /= samples;
   r.force_y /= samples;
   r.force_z /= samples;
+  r.wall_force_z /= samples;
+  r.fluid_weight = test::sph_diagnostic(s, "mass") * kG;
   r.torque /= samples;
   r.max_speed /= std::sqrt(kG * depth);
   r.closest = std::numeric_limits<double>::infinity();
@@ -110,6 +116,11 @@ TEST(SphDemCoupling, FixedSubmergedBoulderFeelsTheHydrostaticBuoyancy) {
   EXPECT_LT(std::hypot(r.force_x, r.force_y), 1e-6 * r.force_z);
   EXPECT_LT(r.torque, 1e-6 * r.force_z * radius_dx * 0.01);
   EXPECT_GT(r.closest, 1.0 - 0.5 / radius_dx);  // no particle deeper than dx/2 into it
+  // The tank's walls carry the fluid's weight and the reaction of the buoyancy: in the still
+  // tank, wall force + F_boulder = M g (the fluid's momentum balance), within 1%.
+  std::printf("tank walls: F_z %.4f N, -(M g + F_boulder) = %.4f N\n", r.wall_force_z,
+              -(r.fluid_weight + r.force_z));
+  EXPECT_NEAR(r.wall_force_z, -(r.fluid_weight + r.force_z), 0.01 * r.fluid_weight);
 }
 
 // ---- 10.1.1 Momentum of fluid and a free boulder in a periodic box ------------------------

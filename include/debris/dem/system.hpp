@@ -64,6 +64,11 @@ class DemSystem {
   double kinetic_energy() const;
   double potential_energy() const;
   double elastic_energy() const;
+  // From the loads of the last step: the contact force on each sphere (its pairs only), and
+  // the force the spheres exert on each wall.
+  std::vector<Vec3> contact_forces() const;
+  std::vector<Vec3> wall_forces() const;
+  std::size_t wall_count() const { return walls_.size(); }
 
  private:
   struct Pair {

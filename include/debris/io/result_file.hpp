@@ -27,6 +27,14 @@ struct Metadata {
   std::string scenario;  // the scenario as JSON
 };
 
+// One value of a gauge: a named scalar time series with its units (e.g. the force on a
+// boulder), recorded more often than snapshots.
+struct Gauge {
+  std::string name;
+  std::string units;
+  double value = 0;
+};
+
 struct SnapshotInfo {
   int index = 0;
   double time = 0.0;
@@ -60,6 +68,10 @@ class ResultFile {
   void write_snapshot(const Mesh& mesh, double time, long step, const std::vector<Field>& fields,
                       const std::vector<std::pair<std::string, double>>& diagnostics,
                       const BodySet* bodies = nullptr);
+  // Appends one row of gauges to /gauges: a dataset per gauge (with its units) beside "time"
+  // and "step", in the order of the first row, which later rows must repeat (std::logic_error
+  // otherwise, nothing written). Flushed with the next snapshot.
+  void append_gauges(double time, long step, const std::vector<Gauge>& gauges);
   int snapshot_count() const { return static_cast<int>(snapshots_.size()); }
   Topology topology() const { return topology_; }
   const std::filesystem::path& path() const { return path_; }
@@ -95,6 +107,7 @@ class ResultFile {
   std::vector<WrittenSnapshot> snapshots_;
   std::vector<std::string> field_units_;
   std::vector<std::string> diagnostic_names_;
+  std::vector<std::string> gauge_names_;
 };
 
 // Reading back (used by the daemon's ReadSnapshot and by tests).
@@ -108,6 +121,10 @@ std::vector<SnapshotInfo> list_snapshots(const std::filesystem::path& path);
 // exist.
 Field read_field(const std::filesystem::path& path, int index, const std::string& name,
                  std::vector<long>& shape);
+// The gauges of a result file as CSV: a header "time (s),step,<name> (<units>),..." in the
+// order they were recorded, then one comma-separated row per record (17 significant digits).
+// Empty header-only text when the run recorded none.
+std::string gauges_csv(const std::filesystem::path& path);
 // The file's bytes, read under the HDF5 lock so that they form a consistent file.
 std::string read_file_bytes(const std::filesystem::path& path);
 

@@ -46,8 +46,11 @@ enum class RunOutcome { completed, cancelled };
 struct RunLoopOptions {
   double end_time = 0.0;
   double output_interval = 0.0;
-  std::vector<double> output_times;  // further snapshot times, besides the interval
+  std::vector<double> output_times;   // further snapshot times, besides the interval
   double progress_interval_s = 0.25;  // wall seconds between progress reports
+  // Simulated time between gauge records (at t = 0, then after the first step at or past each
+  // multiple); 0: output_interval / 10.
+  double gauge_interval = 0.0;
 };
 
 // End time and output cadence of a scenario.

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "debris/io/mesh.hpp"
+#include "debris/io/result_file.hpp"
 
 namespace debris::runtime {
 
@@ -28,6 +29,9 @@ class Simulation {
   virtual Diagnostics diagnostics() const = 0;
   virtual io::Mesh mesh() const = 0;
   virtual std::vector<Field> fields() const = 0;
+  // Gauges: scalar time series recorded more often than snapshots (forces on boulders and
+  // walls, tracked positions), the same names in the same order every time; none by default.
+  virtual std::vector<io::Gauge> gauges() const { return {}; }
   // Rigid bodies to write with each snapshot (the DEM boulders); none by default.
   virtual io::BodySet bodies() const { return {}; }
   // False once any state value is NaN or infinite (or otherwise unphysical, e.g. a density

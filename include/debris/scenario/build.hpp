@@ -28,13 +28,18 @@ sph::Config particles_config(const v1::ParticlesModel& model);
 // block (physics/sph-dem.md sections 4.2, 8).
 double particles_reference_speed(const v1::ParticlesModel& model);
 
+// Fluid particles of the blocks, counted without building them.
+double fluid_particle_count(const v1::ParticlesModel& model);
+
 // Marker layers behind a wall: ceil(2 h / dx), 3 at the default h_over_dx (section 5).
 int particles_marker_layers(const v1::ParticlesModel& model);
 
 // The boulders of a particle scenario: the individual ones, then each random set placed by
 // random sequential addition (seeded). Throws ScenarioError naming the set when its spheres
 // do not fit into its region without overlap.
-dem::SphereSet particles_boulders(const v1::ParticlesModel& model);
+// `tracked` (optional) gets one flag per sphere: its position is a gauge.
+dem::SphereSet particles_boulders(const v1::ParticlesModel& model,
+                                  std::vector<unsigned char>* tracked = nullptr);
 
 // The boulders' contact settings with every default applied (gravity, periodic axes and box
 // are the SPH model's and set by its solver).

@@ -51,6 +51,8 @@ struct Config {
   // there are any) is removed and counted; periodic axes wrap.
   Box domain;
   std::array<bool, 3> periodic{};
+  // Fluid particle ids whose positions are gauges.
+  std::vector<std::uint32_t> tracked_particles;
 };
 
 }  // namespace debris::sph

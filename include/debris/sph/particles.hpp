@@ -55,6 +55,8 @@ struct MarkerSet {
   // Extrapolated pressure, density from the inverse EOS and its sound speed, volume dx^3.
   std::vector<double> pressure, density, sound_speed, volume;
   std::vector<std::uint32_t> cell;
+  // Which wall of the scenario the marker belongs to (its loads are that wall's gauge).
+  std::vector<std::uint16_t> wall;
 
   std::size_t size() const { return x.size(); }
   std::size_t add(double px, double py, double pz, double v);

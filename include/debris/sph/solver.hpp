@@ -31,6 +31,11 @@ struct Boulders {
   dem::SphereSet spheres;
   std::vector<dem::PlaneWall> walls;
   dem::Vec3 lattice_point{};
+  // Per sphere: its position and velocity are gauges (empty: none tracked).
+  std::vector<unsigned char> tracked;
+  // Per DEM wall: the scenario wall it belongs to (its contact loads join that wall's gauge;
+  // empty: wall k is wall k).
+  std::vector<std::uint16_t> plane_wall;
 };
 
 class ParticleSolver final : public runtime::Simulation {
@@ -53,6 +58,10 @@ class ParticleSolver final : public runtime::Simulation {
   // The boulders: centres, radius, velocity, angular velocity, orientation, and the SPH force
   // and torque of the last evaluation.
   io::BodySet bodies() const override;
+  // Per boulder: the SPH force and torque and the contact force (tracked ones also their
+  // position and velocity); the boulders' energies; per wall the force of the fluid (the
+  // reactions on its markers) and of the boulders; tracked particles' positions.
+  std::vector<io::Gauge> gauges() const override;
   // False at a NaN or infinite position, velocity or density, or a density <= 0.
   bool state_is_finite() const override;
   // The first such particle: its id, position and the offending value.
@@ -119,6 +128,9 @@ class ParticleSolver final : public runtime::Simulation {
   std::vector<dem::Vec3> boulder_force_, boulder_torque_;
   std::vector<dem::Vec3> boulder_acceleration_, boulder_angular_acceleration_;
   long dem_steps_ = 0;
+  std::vector<unsigned char> tracked_boulders_;
+  std::vector<std::uint16_t> plane_wall_;
+  int wall_count_ = 0;  // scenario walls: the largest wall index of a marker or plane + 1
 
   double time_ = 0, last_dt_ = 0, drift_ = 0;
   long steps_ = 0, pairs_ = 0, sorts_ = 0;
