@@ -57,9 +57,13 @@ DemSystem::DemSystem(const DemConfig& config, SphereSet spheres, std::vector<Pla
   skin_ = config_.skin > 0 ? config_.skin : 0.2 * r_min;  // a tenth of the smallest diameter
   for (int a = 0; a < 3; ++a) {
     if (!config_.periodic[a]) continue;
-    // The minimum image needs a period of more than twice the pair-list reach.
-    if (!(config_.box_upper[a] - config_.box_lower[a] > 2 * (2 * r_max + skin_)))
+    // The minimum image needs a period of more than twice the pair-list reach (one sphere has
+    // no pairs, but must not meet its own image).
+    const double period = config_.box_upper[a] - config_.box_lower[a];
+    if (spheres_.size() > 1 && !(period > 2 * (2 * r_max + skin_)))
       invalid("a periodic axis must be longer than two sphere diameters plus the skin");
+    if (spheres_.size() == 1 && !(period > 2 * r_max + skin_))
+      invalid("a periodic axis must be longer than the sphere's diameter plus the skin");
   }
   if (spheres_.size() == 0) {
     dt_ = 0;

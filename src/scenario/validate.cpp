@@ -412,12 +412,12 @@ void check_boulders(Checker& c, const v1::ParticlesModel& m, const sph::Config& 
   for (double r : spheres.radius) r_max = std::max(r_max, r), r_min = std::min(r_min, r);
   for (int a = 0; a < 3; ++a) {
     if (!config.periodic[a] || spheres.size() == 0) continue;
-    const double need = 2 * (2 * r_max + 0.2 * r_min);
+    const double need = spheres.size() > 1 ? 2 * (2 * r_max + 0.2 * r_min) : 2.2 * r_max;
     if (!(dhi[a] - dlo[a] > need))
       c.fail(std::string("particles.periodic_") + axis_name[a],
              "needs a domain longer than " + number(need) +
                  " m along the axis (two of the largest boulder diameters plus the contact "
-                 "skin), got " +
+                 "skin; one diameter plus the skin for a single boulder), got " +
                  number(dhi[a] - dlo[a]) + " m");
   }
 }

@@ -1,7 +1,8 @@
-// Validation of the two-way SPH-DEM coupling (physics/sph-dem.md section 10): the hydrostatic
-// buoyancy of a fixed submerged boulder from the marker pressures alone (10.1.3), and the
-// conservation of the total momentum of fluid and a free boulder in a periodic box (10.1.1),
-// with 1 and 2 threads agreeing bit for bit (section 3).
+// Validation of the two-way SPH-DEM coupling (physics/sph-dem.md sections 10, 12.3): the
+// hydrostatic buoyancy of a fixed submerged boulder from the marker pressures alone (10.1.3),
+// the conservation of the total momentum of fluid and a free boulder in a periodic box
+// (10.1.1) with 1 and 2 threads agreeing bit for bit (section 3), and the permeability of a
+// periodic array of fixed spheres against Sangani & Acrivos (12.3).
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -213,6 +214,78 @@ TEST(SphDemCoupling, PeriodicBoxConservesMomentumAndIgnoresThreads) {
     EXPECT_EQ(one.boulder_x[a], two.boulder_x[a]);
     EXPECT_EQ(one.boulder_v[a], two.boulder_v[a]);
   }
+}
+
+// ---- 12.3 Flow through a periodic array of fixed spheres ----------------------------------
+
+// Sangani & Acrivos (1982), simple cubic array: the dimensionless drag K = F / (6 pi mu a U)
+// from Hasimoto's series, K = 1 / (1 - 1.7601 c + c^3 - 1.5593 c^6 + 3.9799 c^8 - 3.0734
+// c^10), c = phi^(1/3); 4.289 at phi = 0.125 (Zick & Homsy 1982: 4.292). U is the superficial
+// velocity and F = G L^3 the force per sphere of a mean pressure gradient G (Darcy), so the
+// dimensionless permeability is k / a^2 = mu U / (G a^2) = 2 / (9 phi K).
+double sangani_acrivos_drag(double phi) {
+  const double c = std::cbrt(phi);
+  return 1.0 / (1 - 1.7601 * c + std::pow(c, 3) - 1.5593 * std::pow(c, 6) +
+                3.9799 * std::pow(c, 8) - 3.0734 * std::pow(c, 10));
+}
+
+// One fixed sphere (phi = 0.125: a = 0.3102 L = 7.44 dx, centred on a lattice corner, whose
+// lattice volume is 0.46% above (4/3) pi a^3) in a cube of L = 24 dx, periodic on every axis,
+// the fluid driven along x by a body force f (per unit mass; it drives the flow as a pressure
+// gradient G = rho_0 f would), Re = U a / nu near 0.05, alpha = 0 (purely physical viscosity),
+// run in steps of 0.25 s until the superficial velocity U = sum_i V_i v_x,i / L^3 changes by
+// less than 0.1% (the slowest mode decays in about 0.35 s). Then k = mu U / (rho_0 f); the
+// force on the sphere must balance the body force on the fluid, sum_i m_i f.
+TEST(SphDemCoupling, PeriodicArrayOfSpheresMatchesSanganiAcrivos) {
+  const double dx = 1e-3, length = 24 * dx, phi = 0.125, nu = 1e-4, rho = 1000;
+  const double a = std::cbrt(3 * phi / (4 * std::numbers::pi)) * length;
+  const double k_expected = 2 / (9 * phi * sangani_acrivos_drag(phi));  // k / a^2
+  const double mu = rho * nu;
+  // f for U = 0.05 nu / a by Darcy's law with the expected permeability.
+  const double force = mu * (0.05 * nu / a) / (rho * k_expected * a * a);
+  Config c;
+  c.spacing = dx;
+  c.gravity = {force, 0, 0};
+  c.fluid.viscosity = mu;
+  c.fluid.sound_speed = 0.1;  // 150 U; the acoustic step stays above the viscous one
+  c.numerics.alpha = 0;
+  c.domain = {{0, 0, 0}, {length, length, length}};
+  c.periodic = {true, true, true};
+  const TaitEquation eos(rho, c.fluid.sound_speed);
+  ParticleSet fluid;
+  std::uint32_t id = 0;
+  fill_block(fluid, c.domain, dx, eos, 0, false, 0, id);
+  Boulders b;
+  b.spheres.add({0.5 * length, 0.5 * length, 0.5 * length}, a, 2650, true);
+  b.lattice_point = {0.5 * dx, 0.5 * dx, 0.5 * dx};
+  ParticleSolver s(c, std::move(fluid), MarkerSet{}, std::move(b));
+  const auto superficial = [&] {
+    double q = 0;
+    const ParticleSet& f = s.fluid();
+    for (std::size_t i = 0; i < f.size(); ++i) q += f.mass[i] / f.density[i] * f.vx[i];
+    return q / (length * length * length);
+  };
+  double u = 0, change = 1;
+  while (s.time() < 4.0 && !(std::abs(change) < 1e-3)) {
+    const double before = superficial();
+    run_sph_to(s, s.time() + 0.25);
+    u = superficial();
+    change = u / before - 1;
+  }
+  const double drag = s.boulder_sph_force()[0][0];
+  const double body = test::sph_diagnostic(s, "mass") * force;
+  const double permeability = mu * u / (rho * force) / (a * a);
+  std::printf(
+      "periodic array, phi = %.3f, a = %.2f dx: U = %.4e m/s (Re %.3f, %+.1e over the last "
+      "0.25 s) at t = %.2f s, F = %.4e N (body force on the fluid %.4e N), k/a^2 = %.4f against "
+      "Sangani & Acrivos %.4f (%+.1f%%; K = %.3f against %.3f), %ld steps\n",
+      phi, a / dx, u, u * a / nu, change, s.time(), drag, body, permeability, k_expected,
+      100 * (permeability / k_expected - 1), 2 / (9 * phi * permeability),
+      sangani_acrivos_drag(phi), s.step_count());
+  EXPECT_LT(std::abs(change), 1e-3);                         // steady
+  EXPECT_NEAR(drag, body, 0.01 * body);                      // the sphere holds the fluid back
+  EXPECT_NEAR(permeability, k_expected, 0.10 * k_expected);  // section 12.3: within 10%
+  EXPECT_TRUE(s.state_is_finite());
 }
 
 }  // namespace

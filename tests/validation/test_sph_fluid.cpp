@@ -138,6 +138,10 @@ TEST(SphPoiseuille, VelocityProfileMatchesTheSeriesSolution) {
   std::uint32_t id = 0;
   fill_block(fluid, c.domain, dx, eos, 0, false, 0, id);
   add_box_walls(markers, c.domain, {false, false, true, true, false, false}, dx, 3);
+  // The upper plate is wall 1, so that each plate's load is its own gauge.
+  markers.wall.assign(markers.size(), 0);
+  for (std::size_t k = 0; k < markers.size(); ++k)
+    if (markers.y[k] > 0.5 * gap) markers.wall[k] = 1;
   ParticleSolver s(c, std::move(fluid), std::move(markers));
   const double diffusion_time = gap * gap / nu;
   for (double t : {0.05, 0.1, 0.2, 1.0}) {
@@ -154,6 +158,20 @@ TEST(SphPoiseuille, VelocityProfileMatchesTheSeriesSolution) {
     // Section 12.2: <= 5% in the transient, the 2% at steady state.
     EXPECT_LT(l2, t < 1.0 ? 0.05 : 0.02) << "t = " << t;
   }
+  // Each plate carries the wall shear tau_w = rho F L / 2 over its area (the check of
+  // the tangential force on the plates, within 5%), from the reactions on its markers.
+  const double area =
+      (c.domain.upper[0] - c.domain.lower[0]) * (c.domain.upper[2] - c.domain.lower[2]);
+  const double shear = c.fluid.reference_density * force * gap / 2 * area;
+  double lower = 0, upper = 0;
+  for (const auto& g : s.gauges()) {
+    if (g.name == "wall_0_force_x") lower = g.value;
+    if (g.name == "wall_1_force_x") upper = g.value;
+  }
+  std::printf("Poiseuille plates: F_x %.4e and %.4e N against rho F L A / 2 = %.4e N\n", lower,
+              upper, shear);
+  EXPECT_NEAR(lower, shear, 0.05 * shear);
+  EXPECT_NEAR(upper, shear, 0.05 * shear);
   EXPECT_EQ(s.removed_count(), 0);
 }
 
