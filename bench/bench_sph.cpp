@@ -3,6 +3,8 @@
 // Reports pair interactions per second (PIPS: ordered interacting pairs of one force
 // evaluation, fluid-fluid and fluid-marker, over its wall time), particle-steps per second of
 // the full symplectic step, and bytes per particle. Arguments: particles (thousands), threads.
+// BM_StepBoulders adds 100 free DEM boulders (diameter 10 dx) in the water column: the cost
+// they add to a step (physics/sph-dem.md section 10; issue 5: under 5% at 1e6 particles).
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
@@ -18,7 +20,7 @@ using namespace debris::sph;
 
 // A block of n x n x 2n particles (the Koshizuka-Oka aspect ratio, 2n tall) against the x-
 // wall of a tank 4 block widths long, one block wide, a little above twice as high.
-std::unique_ptr<ParticleSolver> dam_break(long thousands) {
+std::unique_ptr<ParticleSolver> dam_break(long thousands, bool boulders = false) {
   const int n = static_cast<int>(std::lround(std::cbrt(thousands * 1000.0 / 2.0)));
   const double dx = 0.146 / n, width = n * dx, height = 2 * n * dx;
   Config c;
@@ -32,15 +34,32 @@ std::unique_ptr<ParticleSolver> dam_break(long thousands) {
   std::uint32_t id = 0;
   fill_block(fluid, {{0, 0, 0}, {width, width, height}}, dx, eos, -9.81, true, 0, id);
   add_box_walls(markers, c.domain, {true, true, true, true, true, false}, dx, 3);
-  auto s = std::make_unique<ParticleSolver>(c, std::move(fluid), std::move(markers));
+  Boulders b;
+  if (boulders) {
+    // 5 x 5 x 4 granite spheres of radius 5 dx on a lattice through the column, the tank's
+    // five faces as their walls.
+    for (int k = 0; k < 4; ++k)
+      for (int j = 0; j < 5; ++j)
+        for (int i = 0; i < 5; ++i)
+          b.spheres.add({(i + 0.5) * width / 5, (j + 0.5) * width / 5, (k + 0.5) * height / 4},
+                        5 * dx, 2650);
+    b.walls.planes = {{{0, 0, 0}, {0, 0, 1}},
+                      {{0, 0, 0}, {1, 0, 0}},
+                      {{4 * width, 0, 0}, {-1, 0, 0}},
+                      {{0, 0, 0}, {0, 1, 0}},
+                      {{0, width, 0}, {0, -1, 0}}};
+    b.contacts.impact_speed = 2 * std::sqrt(9.81 * height);
+    b.lattice_point = {0.5 * dx, 0.5 * dx, 0.5 * dx};
+  }
+  auto s = std::make_unique<ParticleSolver>(c, std::move(fluid), std::move(markers), std::move(b));
   for (int k = 0; k < 20; ++k) s->advance(s->stable_time_step());  // the column starts to fall
   return s;
 }
 
-ParticleSolver& solver(long thousands) {
-  static std::map<long, std::unique_ptr<ParticleSolver>> cache;
-  auto& s = cache[thousands];
-  if (!s) s = dam_break(thousands);
+ParticleSolver& solver(long thousands, bool boulders = false) {
+  static std::map<std::pair<long, bool>, std::unique_ptr<ParticleSolver>> cache;
+  auto& s = cache[{thousands, boulders}];
+  if (!s) s = dam_break(thousands, boulders);
   return *s;
 }
 
@@ -72,6 +91,19 @@ void BM_Step(benchmark::State& state) {
   set_counters(state, s);
 }
 
+// The same step with 100 boulders; compare its time per step with BM_Step's (the boulders
+// displace 5% of the fluid: steps per second, not particle-steps, is the figure).
+void BM_StepBoulders(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+  ParticleSolver& s = solver(state.range(0), true);
+  for (auto _ : state) s.advance(s.stable_time_step());
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(s.fluid().size()));
+  set_counters(state, s);
+  state.counters["boulder_markers"] = static_cast<double>(s.boulder_markers().size());
+  state.counters["dem_steps_per_step"] =
+      static_cast<double>(s.dem_step_count()) / static_cast<double>(s.step_count());
+}
+
 }  // namespace
 
 // About 1e5 and 1e6 particles (thousands), on 1 and 2 threads.
@@ -84,4 +116,5 @@ void dam_break_sizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_ForceEvaluation)->Apply(dam_break_sizes);
 BENCHMARK(BM_Step)->Apply(dam_break_sizes);
+BENCHMARK(BM_StepBoulders)->Apply(dam_break_sizes);
 BENCHMARK_MAIN();

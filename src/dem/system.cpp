@@ -20,7 +20,7 @@ bool finite_positive(double v) { return v > 0 && std::isfinite(v); }
 
 }  // namespace
 
-DemSystem::DemSystem(const DemConfig& config, SphereSet spheres, std::vector<PlaneWall> walls)
+DemSystem::DemSystem(const DemConfig& config, SphereSet spheres, Walls walls)
     : config_(config), spheres_(std::move(spheres)), walls_(std::move(walls)) {
   if (config_.model == NormalModel::linear &&
       !(config_.normal_stiffness >= 0 && std::isfinite(config_.normal_stiffness)))
@@ -36,10 +36,29 @@ DemSystem::DemSystem(const DemConfig& config, SphereSet spheres, std::vector<Pla
   if (!(config_.friction >= 0)) invalid("friction must be >= 0");
   if (!(config_.normal_damping_rate >= 0) || !(config_.tangential_damping_rate >= 0))
     invalid("damping rates must be >= 0");
-  for (PlaneWall& w : walls_) {
+  for (PlaneWall& w : walls_.planes) {
     const double n = norm(w.normal);
     if (!(n > 0)) invalid("a plane wall needs a non-zero normal");
     w.normal = (1.0 / n) * w.normal;
+  }
+  for (const TriangleWall& t : walls_.triangles) {
+    if (!(t.halo >= 0) || !(norm(cross(t.b - t.a, t.c - t.a)) > 0))
+      invalid("a triangle wall needs three distinct, non-collinear corners and a halo >= 0");
+    std::array<Vec3, 2> box{t.a, t.a};
+    for (const Vec3& v : {t.b, t.c}) {
+      for (int a = 0; a < 3; ++a) {
+        box[0][a] = std::min(box[0][a], v[a]);
+        box[1][a] = std::max(box[1][a], v[a]);
+      }
+    }
+    for (int a = 0; a < 3; ++a) {
+      box[0][a] -= t.halo;
+      box[1][a] += t.halo;
+    }
+    triangle_box_.push_back(box);
+  }
+  for (const SegmentWall& w : walls_.segments) {
+    if (!(w.halo > 0)) invalid("a segment wall needs a halo > 0");
   }
   double m_min = std::numeric_limits<double>::infinity();
   double r_min = std::numeric_limits<double>::infinity(), r_max = 0;
@@ -144,8 +163,20 @@ std::optional<ContactGeometry> DemSystem::geometry(const Pair& pair) const {
   const std::size_t n = spheres_.size();
   const Vec3& xi = spheres_.position[pair.i];
   if (pair.j >= n) {
-    const PlaneWall& w = walls_[pair.j - n];
-    return sphere_plane(xi, spheres_.radius[pair.i], w.point, w.normal);
+    const double r = spheres_.radius[pair.i];
+    std::size_t k = pair.j - n;
+    if (k < walls_.planes.size()) {
+      const PlaneWall& w = walls_.planes[k];
+      return sphere_plane(xi, r, w.point, w.normal);
+    }
+    k -= walls_.planes.size();
+    if (k < walls_.triangles.size()) {
+      const TriangleWall& t = walls_.triangles[k];
+      bool on_face = false;
+      return sphere_feature(xi, r, closest_point_on_triangle(xi, t.a, t.b, t.c, on_face), t.halo);
+    }
+    const SegmentWall& w = walls_.segments[k - walls_.triangles.size()];
+    return sphere_feature(xi, r, closest_point_on_segment(xi, w.a, w.b), w.halo);
   }
   // The partner's image next to sphere i.
   const Vec3 xj = xi - separation(xi, spheres_.position[pair.j]);
@@ -237,10 +268,31 @@ void DemSystem::build_pairs() {
         }
       }
       if (spheres_.fixed[i]) continue;
-      for (std::size_t w = 0; w < walls_.size(); ++w) {
-        if (dot(x - walls_[w].point, walls_[w].normal) < spheres_.radius[i] + skin_) {
-          pairs.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(n + w)});
-        }
+      // Walls within the sphere's radius, their halo and the skin.
+      const double r = spheres_.radius[i];
+      std::uint32_t wall = static_cast<std::uint32_t>(n);
+      for (const PlaneWall& w : walls_.planes) {
+        if (dot(x - w.point, w.normal) < r + skin_)
+          pairs.push_back({static_cast<std::uint32_t>(i), wall});
+        ++wall;
+      }
+      for (std::size_t k = 0; k < walls_.triangles.size(); ++k, ++wall) {
+        const TriangleWall& t = walls_.triangles[k];
+        const double reach = r + t.halo + skin_;
+        bool near = true;
+        for (int a = 0; a < 3; ++a)
+          near = near && x[a] + reach > triangle_box_[k][0][a] - t.halo &&
+                 x[a] - reach < triangle_box_[k][1][a] + t.halo;
+        if (!near) continue;
+        bool on_face = false;
+        const Vec3 d = x - closest_point_on_triangle(x, t.a, t.b, t.c, on_face);
+        if (dot(d, d) < reach * reach) pairs.push_back({static_cast<std::uint32_t>(i), wall});
+      }
+      for (const SegmentWall& w : walls_.segments) {
+        const Vec3 d = x - closest_point_on_segment(x, w.a, w.b);
+        const double reach = r + w.halo + skin_;
+        if (dot(d, d) < reach * reach) pairs.push_back({static_cast<std::uint32_t>(i), wall});
+        ++wall;
       }
     }
   }
@@ -284,14 +336,57 @@ void DemSystem::build_pairs() {
   ++builds_;
 }
 
+void DemSystem::suppress_duplicate_triangle_contacts() {
+  const long n = static_cast<long>(spheres_.size());
+  const std::size_t first = static_cast<std::size_t>(n) + walls_.planes.size();
+  const std::size_t last = first + walls_.triangles.size();
+  suppressed_.assign(pairs_.size(), 0);
+  // Per sphere, per surface: keep the face contacts, or else the deepest edge or vertex one.
+#pragma omp parallel for schedule(static) if (n > 1024)
+  for (long i = 0; i < n; ++i) {
+    struct Touch {
+      long pair;
+      std::uint32_t surface;
+      double distance;
+      bool on_face;
+    };
+    std::vector<Touch> touches;
+    for (long k = pair_start_[i]; k < pair_start_[i + 1]; ++k) {
+      if (pair_entry_[k] % 2 != 0) continue;
+      const long p = pair_entry_[k] / 2;
+      const std::size_t j = pairs_[p].j;
+      if (j < first || j >= last) continue;
+      const TriangleWall& t = walls_.triangles[j - first];
+      bool on_face = false;
+      const Vec3& x = spheres_.position[i];
+      const double distance = norm(x - closest_point_on_triangle(x, t.a, t.b, t.c, on_face));
+      if (distance < spheres_.radius[i] + t.halo)
+        touches.push_back({p, t.surface, distance, on_face});
+    }
+    for (const Touch& a : touches) {
+      for (const Touch& b : touches) {
+        if (&a == &b || a.surface != b.surface) continue;
+        // a gives way to a face contact, or to a deeper (or as deep and earlier) edge contact
+        const bool beaten =
+            (!a.on_face && b.on_face) ||
+            (!a.on_face && !b.on_face &&
+             (b.distance < a.distance || (b.distance == a.distance && b.pair < a.pair)));
+        if (beaten) suppressed_[a.pair] = 1;
+      }
+    }
+  }
+}
+
 void DemSystem::compute_loads(double dt) {
   const long n = static_cast<long>(spheres_.size());
   const long pairs = static_cast<long>(pairs_.size());
+  if (!walls_.triangles.empty()) suppress_duplicate_triangle_contacts();
+  const bool any_suppressed = !walls_.triangles.empty();
   // Each pair once: its load and history are its own (no race).
 #pragma omp parallel for schedule(static) if (pairs > 2048)
   for (long p = 0; p < pairs; ++p) {
     const Pair& pair = pairs_[p];
-    const auto g = geometry(pair);
+    const auto g = any_suppressed && suppressed_[p] ? std::nullopt : geometry(pair);
     if (!g) {  // a contact that has ended forgets its history
       if (touching_[p]) {
         history_[p] = {};
@@ -385,7 +480,7 @@ std::vector<Vec3> DemSystem::contact_forces() const {
 }
 
 std::vector<Vec3> DemSystem::wall_forces() const {
-  std::vector<Vec3> f(walls_.size(), Vec3{});
+  std::vector<Vec3> f(wall_count(), Vec3{});
   const std::size_t n = spheres_.size();
   for (std::size_t p = 0; p < pairs_.size(); ++p) {
     if (pairs_[p].j >= n) f[pairs_[p].j - n] -= loads_[p].force;  // the wall gets -F

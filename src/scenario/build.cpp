@@ -9,6 +9,7 @@
 #include <unordered_map>
 
 #include "debris/core/error.hpp"
+#include "debris/dem/terrain_mesh.hpp"
 #include "debris/scenario/validate.hpp"
 #include "debris/shallow/fv/solver.hpp"
 #include "debris/shallow/smpm/solver.hpp"
@@ -180,10 +181,11 @@ std::unique_ptr<runtime::Simulation> build_particles(const v1::ParticlesModel& m
     clip.upper[a] += layers * dx;
   }
   sph::MarkerSet markers;
-  std::vector<std::uint16_t> plane_wall;  // the scenario wall of each DEM plane
+  // The scenario wall of each DEM plane and each DEM triangle.
+  std::vector<std::uint16_t> plane_owner, triangle_owner;
   // The same walls stop the boulders (physics/sph-dem.md section 9.1): a tank's closed faces
   // and the planes as DEM plane walls, at the walls' surfaces.
-  std::vector<dem::PlaneWall> dem_walls;
+  dem::Walls dem_walls;
   for (int w = 0; w < m.walls_size(); ++w) {
     const auto& wall = m.walls(w);
     switch (wall.shape_case()) {
@@ -204,16 +206,16 @@ std::unique_ptr<runtime::Simulation> build_particles(const v1::ParticlesModel& m
           plane.point = face % 2 == 0 ? box.lower : box.upper;
           plane.normal = {0, 0, 0};
           plane.normal[a] = face % 2 == 0 ? 1.0 : -1.0;  // into the tank
-          dem_walls.push_back(plane);
-          plane_wall.push_back(static_cast<std::uint16_t>(w));
+          dem_walls.planes.push_back(plane);
+          plane_owner.push_back(static_cast<std::uint16_t>(w));
         }
         break;
       }
       case v1::Wall::kPlane:
         sph::add_plane_wall(markers, vec3(wall.plane().point()), vec3(wall.plane().normal()), clip,
                             dx, layers);
-        dem_walls.push_back({vec3(wall.plane().point()), vec3(wall.plane().normal())});
-        plane_wall.push_back(static_cast<std::uint16_t>(w));
+        dem_walls.planes.push_back({vec3(wall.plane().point()), vec3(wall.plane().normal())});
+        plane_owner.push_back(static_cast<std::uint16_t>(w));
         break;
       case v1::Wall::kTerrain: {
         const auto& t = wall.terrain();
@@ -232,6 +234,14 @@ std::unique_ptr<runtime::Simulation> build_particles(const v1::ParticlesModel& m
               keep = false;
           if (keep) markers.add(p[0], p[1], p[2], bed.volume[k]);
         }
+        // The boulders' bed: the same surface as triangles of about 2 dx, halo dx (9.1).
+        if (m.boulders_size() + m.boulder_sets_size() > 0) {
+          const auto triangles =
+              dem::terrain_triangles(*surface, t.x_min(), t.x_max(), t.y_min(), t.y_max(), 2 * dx,
+                                     dx, static_cast<std::uint32_t>(w));
+          dem_walls.triangles.insert(dem_walls.triangles.end(), triangles.begin(), triangles.end());
+          triangle_owner.resize(dem_walls.triangles.size(), static_cast<std::uint16_t>(w));
+        }
         break;
       }
       case v1::Wall::SHAPE_NOT_SET:
@@ -241,7 +251,9 @@ std::unique_ptr<runtime::Simulation> build_particles(const v1::ParticlesModel& m
   }
   sph::Boulders boulders;
   boulders.spheres = particles_boulders(m, &boulders.tracked);
-  boulders.plane_wall = std::move(plane_wall);
+  boulders.wall_owner = std::move(plane_owner);
+  boulders.wall_owner.insert(boulders.wall_owner.end(), triangle_owner.begin(),
+                             triangle_owner.end());
   boulders.contacts = particles_contacts(m);
   boulders.walls = std::move(dem_walls);
   // The markers sit on the lattice of the first fluid block (section 10.2).

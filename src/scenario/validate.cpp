@@ -340,11 +340,17 @@ void check_boulders(Checker& c, const v1::ParticlesModel& m, const sph::Config& 
   if (m.boulders_size() == 0 && m.boulder_sets_size() == 0) return;
   const double h = config.numerics.h_over_dx * config.spacing;
   const auto dlo = config.domain.lower, dhi = config.domain.upper;
-  for (int i = 0; i < m.walls_size(); ++i)
-    if (m.walls(i).has_terrain())
+  // Beside boulders a terrain wall is also a DEM mesh of about 2 dx: at most 2^20 cells.
+  for (int i = 0; i < m.walls_size(); ++i) {
+    if (!m.walls(i).has_terrain() || !(config.spacing > 0)) continue;
+    const auto& t = m.walls(i).terrain();
+    const double cells = std::round((t.x_max() - t.x_min()) / (2 * config.spacing)) *
+                         std::round((t.y_max() - t.y_min()) / (2 * config.spacing));
+    if (cells > double(1 << 20))
       c.fail("particles.walls[" + std::to_string(i) + "].terrain",
-             "boulders do not yet collide with terrain walls (only box and plane walls): use a "
-             "plane wall, or leave the boulders out");
+             "is too large a bed for the boulders' contact mesh (" + number(cells) +
+                 " cells of 2 dx, at most 2^20): shrink its range or use a larger spacing");
+  }
   const auto before = c.errors.size();
   const auto radius_ok = [&](const std::string& field, double r) {
     c.positive(field, r);

@@ -114,10 +114,12 @@ ParticleSolver::~ParticleSolver() = default;
 void ParticleSolver::add_boulders(Boulders boulders) {
   tracked_boulders_ = boulders.tracked;
   tracked_boulders_.resize(boulders.spheres.size(), 0);
-  plane_wall_ = boulders.plane_wall;
-  for (std::size_t k = plane_wall_.size(); k < boulders.walls.size(); ++k)
-    plane_wall_.push_back(static_cast<std::uint16_t>(k));
-  for (std::uint16_t w : plane_wall_) wall_count_ = std::max(wall_count_, w + 1);
+  wall_owner_ = boulders.wall_owner;
+  const std::size_t dem_walls = boulders.walls.planes.size() + boulders.walls.triangles.size() +
+                                boulders.walls.segments.size();
+  for (std::size_t k = wall_owner_.size(); k < dem_walls; ++k)
+    wall_owner_.push_back(static_cast<std::uint16_t>(k));
+  for (std::uint16_t w : wall_owner_) wall_count_ = std::max(wall_count_, w + 1);
   dem::DemConfig d = boulders.contacts;
   d.gravity = config_.gravity;
   d.periodic = config_.periodic;
@@ -538,7 +540,7 @@ std::vector<io::Gauge> ParticleSolver::gauges() const {
     g.push_back({"boulders_kinetic_energy", "J", dem_->kinetic_energy()});
     g.push_back({"boulders_potential_energy", "J", dem_->potential_energy()});
     const std::vector<dem::Vec3> planes = dem_->wall_forces();
-    for (std::size_t k = 0; k < planes.size(); ++k) wall_force[plane_wall_[k]] += planes[k];
+    for (std::size_t k = 0; k < planes.size(); ++k) wall_force[wall_owner_[k]] += planes[k];
   }
   if (markers_.size() > 0 && wall_count_ > 0) {
     // The fluid's force on each wall: the reactions on its markers (section 5).

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 
+#include "debris/dem/contact_geometry.hpp"
 #include "debris/dem/system.hpp"
+#include "debris/dem/terrain_mesh.hpp"
 
 namespace {
 using namespace debris::dem;
@@ -170,4 +172,116 @@ TEST(DemSystem, PeriodicImagesCollideAndThreadsGiveTheSameBits) {
   omp_set_num_threads(threads);
   ASSERT_EQ(one.size(), two.size());
   for (std::size_t i = 0; i < one.size(); ++i) EXPECT_EQ(one[i], two[i]) << i;
+}
+
+namespace {
+
+// A sphere dropped from 1 mm above a wall settles under gravity; returns its final height.
+double settle_on(const Walls& walls, const Vec3& start) {
+  SphereSet s;
+  s.add(start, kRadius, kDensity);
+  DemConfig c;
+  c.normal_stiffness = 1e5;
+  c.restitution = 0.2;
+  c.friction = 0.4;
+  DemSystem d(c, std::move(s), walls);
+  for (int k = 0; k < 20000; ++k) d.advance(d.stable_time_step());
+  EXPECT_LT(std::abs(d.spheres().velocity[0][2]), 1e-6);
+  return d.spheres().position[0][2];
+}
+
+// A flat square of 2 x 2 cells, 8 triangles, with halo R_h, its surface at z = 0.
+Walls flat_mesh(double halo) {
+  Walls w;
+  const double step = 0.2, z = -halo;
+  for (int j = 0; j < 2; ++j) {
+    for (int i = 0; i < 2; ++i) {
+      const Vec3 p00{i * step, j * step, z}, p10{(i + 1) * step, j * step, z},
+          p01{i * step, (j + 1) * step, z}, p11{(i + 1) * step, (j + 1) * step, z};
+      w.triangles.push_back({p00, p10, p11, halo, 7});
+      w.triangles.push_back({p00, p11, p01, halo, 7});
+    }
+  }
+  return w;
+}
+
+}  // namespace
+
+// On a triangulated flat surface a sphere rests where it rests on the plane, R - m g / K_n
+// above it, whether it lands inside a face, on an edge shared by two triangles, or on a vertex
+// shared by six: one contact per surface (section 9.1's sphero-polyhedral walls).
+TEST(DemSystem, TriangleMeshCarriesASphereOnceAtFacesEdgesAndVertices) {
+  const double plane =
+      settle_on(std::vector<PlaneWall>{{{0, 0, 0}, {0, 0, 1}}}, {0.15, 0.05, 0.051});
+  const double m = kDensity * 4.0 / 3.0 * M_PI * std::pow(kRadius, 3);
+  EXPECT_NEAR(plane, kRadius - m * 9.81 / 1e5, 1e-9);
+  for (const Vec3 at : {Vec3{0.13, 0.05, 0.051},   // inside a face
+                        Vec3{0.1, 0.1, 0.051},     // on the diagonal edge
+                        Vec3{0.2, 0.13, 0.051},    // on an edge between cells
+                        Vec3{0.2, 0.2, 0.051}}) {  // on the centre vertex
+    EXPECT_NEAR(settle_on(flat_mesh(0.01), at), plane, 1e-9) << at[0] << ", " << at[1];
+  }
+  // A capsule (segment with a halo) under the sphere carries it R + R_h - m g / K_n above its
+  // axis.
+  Walls rod;
+  rod.segments.push_back({{-1, 0.05, 0}, {1, 0.05, 0}, 0.01});
+  EXPECT_NEAR(settle_on(rod, {0.15, 0.05, 0.061}), 0.01 + plane, 1e-9);
+}
+
+// Down a 35 degree incline (tan 35 deg = 0.70 exceeds mu = 0.4 and the rolling resistance
+// eta_r mu: the sphere slides and rolls): on a triangulated incline it follows the plane's
+// trajectory, to 1e-3 of the distance travelled (its tangential history restarts where it
+// crosses from one triangle's face to the next).
+TEST(DemSystem, SphereRollsDownATriangulatedInclineAsDownAPlane) {
+  const double slope = 35 * M_PI / 180;
+  const Vec3 normal{-std::sin(slope), 0, std::cos(slope)},
+      along{std::cos(slope), 0, std::sin(slope)};
+  const auto run = [&](const Walls& walls) {
+    SphereSet s;
+    s.add(kRadius * normal, kRadius, kDensity);
+    DemConfig c;
+    c.normal_stiffness = 1e5;
+    c.restitution = 0.2;
+    c.friction = 0.4;
+    DemSystem d(c, std::move(s), walls);
+    while (d.time() < 0.4) d.advance(d.stable_time_step());
+    return d.spheres().position[0];
+  };
+  const Vec3 on_plane = run(std::vector<PlaneWall>{{{0, 0, 0}, normal}});
+  Walls mesh;
+  for (int i = -10; i < 10; ++i) {
+    const Vec3 p0 = (0.1 * i) * along + Vec3{0, -0.5, 0},
+               p1 = (0.1 * (i + 1)) * along + Vec3{0, -0.5, 0};
+    const Vec3 q0 = p0 + Vec3{0, 1, 0}, q1 = p1 + Vec3{0, 1, 0};
+    mesh.triangles.push_back({p0, p1, q1, 0, 0});
+    mesh.triangles.push_back({p0, q1, q0, 0, 0});
+  }
+  const Vec3 on_mesh = run(mesh);
+  const double travelled = norm(on_plane - kRadius * normal);
+  EXPECT_GT(travelled, 0.1);  // it went down the slope (x decreasing: the incline falls to -x)
+  EXPECT_LT(norm(on_mesh - on_plane), 1e-3 * travelled);
+}
+
+// The terrain as DEM triangles: on a 30 degree inclined plane, every bed point lies exactly
+// one halo from the mesh (the halo's outer surface is the terrain); 2 triangles per cell.
+TEST(DemTerrainMesh, HaloSurfaceIsTheTerrain) {
+  const auto bed = debris::terrain::inclined_plane(30 * M_PI / 180);
+  const double halo = 0.01;
+  const auto t = terrain_triangles(*bed, 0, 1, -0.5, 0.5, 0.1, halo, 3);
+  ASSERT_EQ(t.size(), 2u * 10 * 10);
+  for (const auto& tri : t) EXPECT_EQ(tri.surface, 3u);
+  for (double x : {0.05, 0.33, 0.71}) {
+    for (double y : {-0.4, 0.02, 0.27}) {
+      const auto p = bed->position(x, y);
+      double nearest = 1e9;
+      for (const auto& tri : t) {
+        bool on_face = false;
+        nearest = std::min(nearest, norm(Vec3{p[0], p[1], p[2]} -
+                                         closest_point_on_triangle({p[0], p[1], p[2]}, tri.a, tri.b,
+                                                                   tri.c, on_face)));
+      }
+      EXPECT_NEAR(nearest, halo, 1e-12) << x << ", " << y;
+    }
+  }
+  EXPECT_THROW(terrain_triangles(*bed, 0, 1, 0, 1, 1e-4, halo, 0), std::invalid_argument);
 }

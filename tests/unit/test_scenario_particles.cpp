@@ -379,6 +379,27 @@ TEST(ScenarioParticles, BouldersBuildWithTheirWallsAndDisplaceTheFluid) {
   EXPECT_TRUE(names(timed, "gauge_interval"));
 }
 
+// Beside boulders a terrain wall is also their bed: a DEM mesh of triangles of 2 dx whose halo
+// (dx) ends on the terrain, one surface, its loads in that wall's gauge.
+TEST(ScenarioParticles, TerrainWallIsTheBouldersBed) {
+  auto s = tank_with_boulders();
+  auto* p = s.mutable_particles();
+  auto* t = p->add_walls()->mutable_terrain();
+  t->mutable_terrain()->mutable_plane()->set_slope_deg(0);
+  t->set_x_min(0);
+  t->set_x_max(0.2);
+  t->set_y_min(0);
+  t->set_y_max(0.2);
+  ASSERT_EQ(all_errors(s), "");
+  const auto sim = scenario::build_simulation(s);
+  const auto& solver = dynamic_cast<const sph::ParticleSolver&>(*sim);
+  // 5 tank faces, then 10 x 10 cells of 2 cm, 2 triangles each.
+  EXPECT_EQ(solver.boulders()->wall_count(), 5u + 200u);
+  bool wall_1 = false;
+  for (const auto& g : sim->gauges()) wall_1 = wall_1 || g.name == "wall_1_force_z";
+  EXPECT_TRUE(wall_1);
+}
+
 TEST(ScenarioParticles, BoulderRulesNameTheirFields) {
   using Edit = std::function<void(v1::ParticlesModel&)>;
   struct Case {
@@ -417,12 +438,12 @@ TEST(ScenarioParticles, BoulderRulesNameTheirFields) {
          p.add_tracked_particles(5);
          p.add_tracked_particles(2000);
        }},
-      {"particles.walls[1].terrain",
+      {"particles.walls[1].terrain",  // a contact mesh of 2.25e6 cells of 2 dx
        [](auto& p) {
          auto* t = p.add_walls()->mutable_terrain();
          t->mutable_terrain()->mutable_plane()->set_slope_deg(0);
-         t->set_x_max(0.2);
-         t->set_y_max(0.2);
+         t->set_x_max(30);
+         t->set_y_max(30);
        }},
   };
   for (const auto& c : cases) {

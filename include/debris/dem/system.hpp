@@ -20,6 +20,32 @@ struct PlaneWall {
   Vec3 point{}, normal{0, 0, 1};
 };
 
+// A triangle of a wall surface (a flume, the terrain) with a halo of thickness R_h around it
+// (sphero-polyhedra, section 9.1). Triangles with the same `surface` form one surface, against
+// which a sphere has its face contacts, or, when it touches no face, its deepest edge or
+// vertex contact only: a sphere on a flat mesh is not pushed twice at a shared edge.
+struct TriangleWall {
+  Vec3 a{}, b{}, c{};
+  double halo = 0;
+  std::uint32_t surface = 0;
+};
+
+// A finite segment with a halo: a capsule of radius R_h.
+struct SegmentWall {
+  Vec3 a{}, b{};
+  double halo = 0;
+};
+
+// Every wall of a system; a pair's wall index runs through the planes, then the triangles,
+// then the segments.
+struct Walls {
+  Walls() = default;
+  Walls(std::vector<PlaneWall> p) : planes(std::move(p)) {}  // NOLINT: planes only
+  std::vector<PlaneWall> planes;
+  std::vector<TriangleWall> triangles;
+  std::vector<SegmentWall> segments;
+};
+
 struct DemConfig {
   Vec3 gravity{0, 0, -9.81};
   NormalModel model = NormalModel::linear;
@@ -45,7 +71,7 @@ struct DemConfig {
 class DemSystem {
  public:
   // Throws std::invalid_argument for a stiffness, restitution, friction or box out of range.
-  DemSystem(const DemConfig& config, SphereSet spheres, std::vector<PlaneWall> walls);
+  DemSystem(const DemConfig& config, SphereSet spheres, Walls walls);
 
   double stable_time_step() const { return dt_; }
   double normal_stiffness() const { return base_.normal_stiffness; }
@@ -68,7 +94,10 @@ class DemSystem {
   // the force the spheres exert on each wall.
   std::vector<Vec3> contact_forces() const;
   std::vector<Vec3> wall_forces() const;
-  std::size_t wall_count() const { return walls_.size(); }
+  // Planes, triangles and segments (wall_forces' order).
+  std::size_t wall_count() const {
+    return walls_.planes.size() + walls_.triangles.size() + walls_.segments.size();
+  }
 
  private:
   struct Pair {
@@ -84,7 +113,12 @@ class DemSystem {
 
   DemConfig config_;
   SphereSet spheres_;
-  std::vector<PlaneWall> walls_;
+  Walls walls_;
+  // Per triangle: its bounding box grown by its halo (broad phase).
+  std::vector<std::array<Vec3, 2>> triangle_box_;
+  // Per pair: a triangle contact that the one-contact-per-surface rule drops this step.
+  std::vector<unsigned char> suppressed_;
+  void suppress_duplicate_triangle_contacts();
   double dt_ = 0, time_ = 0, skin_ = 0, drift_ = 0;
   long builds_ = 0;
   // The candidate pairs, sorted by (i, j), with their constants, histories and last loads.

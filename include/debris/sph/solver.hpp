@@ -29,13 +29,13 @@ GridGeometry neighbour_grid(const Config& config, const MarkerSet& markers);
 struct Boulders {
   dem::DemConfig contacts;
   dem::SphereSet spheres;
-  std::vector<dem::PlaneWall> walls;
+  dem::Walls walls;
   dem::Vec3 lattice_point{};
   // Per sphere: its position and velocity are gauges (empty: none tracked).
   std::vector<unsigned char> tracked;
-  // Per DEM wall: the scenario wall it belongs to (its contact loads join that wall's gauge;
-  // empty: wall k is wall k).
-  std::vector<std::uint16_t> plane_wall;
+  // Per DEM wall (planes, then triangles, then segments): the scenario wall it belongs to (its
+  // contact loads join that wall's gauge; empty: DEM wall k is wall k).
+  std::vector<std::uint16_t> wall_owner;
 };
 
 class ParticleSolver final : public runtime::Simulation {
@@ -129,7 +129,7 @@ class ParticleSolver final : public runtime::Simulation {
   std::vector<dem::Vec3> boulder_acceleration_, boulder_angular_acceleration_;
   long dem_steps_ = 0;
   std::vector<unsigned char> tracked_boulders_;
-  std::vector<std::uint16_t> plane_wall_;
+  std::vector<std::uint16_t> wall_owner_;
   int wall_count_ = 0;  // scenario walls: the largest wall index of a marker or plane + 1
 
   double time_ = 0, last_dt_ = 0, drift_ = 0;
