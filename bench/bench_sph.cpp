@@ -8,6 +8,7 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -70,9 +71,9 @@ void set_counters(benchmark::State& state, const ParticleSolver& s) {
   state.counters["bytes_per_particle"] = static_cast<double>(s.bytes()) / s.fluid().size();
 }
 
-void BM_ForceEvaluation(benchmark::State& state) {
+void force_evaluation(benchmark::State& state, bool boulders) {
   omp_set_num_threads(static_cast<int>(state.range(1)));
-  ParticleSolver& s = solver(state.range(0));
+  ParticleSolver& s = solver(state.range(0), boulders);
   long pairs = 0;
   for (auto _ : state) {
     s.evaluate_forces();
@@ -82,6 +83,10 @@ void BM_ForceEvaluation(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(pairs), benchmark::Counter::kIsRate);
   set_counters(state, s);
 }
+
+void BM_ForceEvaluation(benchmark::State& state) { force_evaluation(state, false); }
+// One force evaluation with the 100 boulders' markers (extrapolation, pairs, reactions).
+void BM_ForceEvaluationBoulders(benchmark::State& state) { force_evaluation(state, true); }
 
 void BM_Step(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(1)));
@@ -104,6 +109,32 @@ void BM_StepBoulders(benchmark::State& state) {
       static_cast<double>(s.dem_step_count()) / static_cast<double>(s.step_count());
 }
 
+// The boulders' cost measured side by side: each iteration steps the solver without boulders
+// and the one with them, timing each, so that both see the same machine state (a VM's speed
+// drifts by tens of percent between runs). overhead = sum(with) / sum(without) - 1.
+void BM_BoulderOverhead(benchmark::State& state) {
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+  ParticleSolver& plain = solver(state.range(0), false);
+  ParticleSolver& with = solver(state.range(0), true);
+  using Clock = std::chrono::steady_clock;
+  double without_s = 0, with_s = 0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    plain.advance(plain.stable_time_step());
+    const auto t1 = Clock::now();
+    with.advance(with.stable_time_step());
+    const auto t2 = Clock::now();
+    without_s += std::chrono::duration<double>(t1 - t0).count();
+    with_s += std::chrono::duration<double>(t2 - t1).count();
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["step_s_without"] = without_s / n;
+  state.counters["step_s_with"] = with_s / n;
+  state.counters["overhead"] = with_s / without_s - 1;
+  state.counters["threads"] = static_cast<double>(state.range(1));
+  state.counters["boulder_markers"] = static_cast<double>(with.boulder_markers().size());
+}
+
 }  // namespace
 
 // About 1e5 and 1e6 particles (thousands), on 1 and 2 threads.
@@ -115,6 +146,13 @@ void dam_break_sizes(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK(BM_ForceEvaluation)->Apply(dam_break_sizes);
+BENCHMARK(BM_ForceEvaluationBoulders)->Apply(dam_break_sizes);
 BENCHMARK(BM_Step)->Apply(dam_break_sizes);
 BENCHMARK(BM_StepBoulders)->Apply(dam_break_sizes);
+BENCHMARK(BM_BoulderOverhead)
+    ->Args({1000, 1})
+    ->Args({1000, 2})
+    ->Iterations(6)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_MAIN();

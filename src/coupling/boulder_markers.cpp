@@ -33,6 +33,9 @@ std::vector<Vec3> sphere_marker_offsets(const Vec3& centre, double radius, doubl
 }
 
 void BoulderMarkers::add_body(std::uint32_t body, const std::vector<Vec3>& offsets, double volume) {
+  if (extent_.size() <= body) extent_.resize(body + 1, 0.0);
+  for (const Vec3& r : offsets)
+    extent_[body] = std::max(extent_[body], norm(r) + std::cbrt(volume));
   for (const Vec3& r : offsets) {
     body_.push_back(body);
     offset_.push_back(r);
@@ -40,7 +43,60 @@ void BoulderMarkers::add_body(std::uint32_t body, const std::vector<Vec3>& offse
   }
 }
 
-void BoulderMarkers::place(const sph::GridGeometry& grid, const std::vector<BodyPose>& poses) {
+namespace {
+
+// Calls visit(row, x0, x1) for the rows of grid cells (y, z) and the cell range [x0, x1] along
+// x that the box centre +- reach covers; clamped along closed axes, wrapped (and split in two
+// where it crosses the period) along periodic ones.
+template <typename Visit>
+void for_each_row_near(const sph::GridGeometry& g, const Vec3& centre, double reach, bool round,
+                       Visit&& visit) {
+  std::array<long, 3> lo{}, hi{};
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = static_cast<long>(std::floor((centre[a] - reach - g.lower[a]) / g.cell_size[a]));
+    hi[a] = static_cast<long>(std::floor((centre[a] + reach - g.lower[a]) / g.cell_size[a]));
+    if (g.periodic[a]) {
+      if (hi[a] - lo[a] + 1 >= g.cells[a]) lo[a] = 0, hi[a] = g.cells[a] - 1;
+    } else {
+      lo[a] = std::clamp(lo[a], 0L, static_cast<long>(g.cells[a] - 1));
+      hi[a] = std::clamp(hi[a], 0L, static_cast<long>(g.cells[a] - 1));
+    }
+  }
+  const auto wrap = [&](int a, long k) { return ((k % g.cells[a]) + g.cells[a]) % g.cells[a]; };
+  const long nx = g.cells[0];
+  for (long kz = lo[2]; kz <= hi[2]; ++kz) {
+    for (long ky = lo[1]; ky <= hi[1]; ++ky) {
+      const long row = (wrap(2, kz) * g.cells[1] + wrap(1, ky)) * nx;
+      long x_lo = lo[0], x_hi = hi[0];
+      if (round) {  // the cells within reach of the centre only (a ball, not its box)
+        const auto gap = [&](int a, long k) {
+          const double s = g.lower[a] + k * g.cell_size[a], t = s + g.cell_size[a];
+          return centre[a] < s ? s - centre[a] : centre[a] > t ? centre[a] - t : 0.0;
+        };
+        const double dy = gap(1, ky), dz = gap(2, kz), rest = reach * reach - dy * dy - dz * dz;
+        if (rest < 0) continue;
+        const double half = std::sqrt(rest);
+        x_lo = std::max(
+            x_lo, static_cast<long>(std::floor((centre[0] - half - g.lower[0]) / g.cell_size[0])));
+        x_hi = std::min(
+            x_hi, static_cast<long>(std::floor((centre[0] + half - g.lower[0]) / g.cell_size[0])));
+        if (x_lo > x_hi) continue;
+      }
+      const long x0 = wrap(0, x_lo), x1 = wrap(0, x_hi);
+      if (!g.periodic[0] || x0 <= x1) {
+        visit(row, x0, x1);
+      } else {  // across the period
+        visit(row, x0, nx - 1);
+        visit(row, 0L, x1);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void BoulderMarkers::place(const sph::GridGeometry& grid, const std::vector<BodyPose>& poses,
+                           double support) {
   const long n = static_cast<long>(size());
   std::vector<double> x(n), y(n), z(n);
   std::vector<Vec3> arm(n);
@@ -56,8 +112,50 @@ void BoulderMarkers::place(const sph::GridGeometry& grid, const std::vector<Body
     y[k] = p[1];
     z[k] = p[2];
   }
-  std::vector<std::uint32_t> cell;
-  source_ = sph::sort_by_cell(grid, x, y, z, cell, cells_);
+  // Sorted by (cell, index): the order of sph::sort_by_cell, at O(M log M).
+  std::vector<std::uint32_t> key(n);
+#pragma omp parallel for schedule(static)
+  for (long k = 0; k < n; ++k) key[k] = grid.cell_of(x[k], y[k], z[k]);
+  source_.resize(static_cast<std::size_t>(n));
+  for (long k = 0; k < n; ++k) source_[k] = static_cast<std::uint32_t>(k);
+  std::sort(source_.begin(), source_.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return key[a] != key[b] ? key[a] < key[b] : a < b;
+  });
+  std::vector<std::uint32_t> cell(n);
+  for (long k = 0; k < n; ++k) cell[k] = key[source_[k]];
+  // The cell ranges near each body: start[c] = the markers in cells before c, for every cell a
+  // search from a group near the body may read (the body's extent + 2 supports + a group of
+  // 3 cells + a cell); near_ on the cells such a group may start from (one support less).
+  const std::size_t cells = static_cast<std::size_t>(grid.cell_count());
+  if (cells_.start.size() != cells + 1) cells_.start.assign(cells + 1, 0);
+  if (near_.size() != cells) near_.assign(cells, 0);
+  for (std::uint32_t c : near_cells_) near_[c] = 0;
+  near_cells_.clear();
+  // A group's box reaches 3 cells along x and 1 along y and z from its first cell.
+  const double group = std::hypot(3 * grid.cell_size[0], grid.cell_size[1], grid.cell_size[2]);
+  for (std::size_t b = 0; b < poses.size() && b < extent_.size(); ++b) {
+    Vec3 centre = poses[b].position;
+    for (int a = 0; a < 3; ++a) {
+      if (grid.periodic[a]) centre[a] = grid.wrap(a, centre[a]);
+    }
+    for_each_row_near(grid, centre, extent_[b] + 2 * support + group + grid.cell_size[0], false,
+                      [&](long row, long x0, long x1) {
+                        const long first = row + x0, last = row + x1 + 1;
+                        auto it = std::lower_bound(cell.begin(), cell.end(),
+                                                   static_cast<std::uint32_t>(first));
+                        for (long c = first; c <= last; ++c) {
+                          while (it != cell.end() && *it < static_cast<std::uint32_t>(c)) ++it;
+                          cells_.start[c] = static_cast<std::uint32_t>(it - cell.begin());
+                        }
+                      });
+    for_each_row_near(grid, centre, extent_[b] + support + group, true,
+                      [&](long row, long x0, long x1) {
+                        for (long c = row + x0; c <= row + x1; ++c) {
+                          if (!near_[c]) near_cells_.push_back(static_cast<std::uint32_t>(c));
+                          near_[c] = 1;
+                        }
+                      });
+  }
   placed_.resize(static_cast<std::size_t>(n));
   arm_.resize(static_cast<std::size_t>(n));
   acceleration_x_.resize(n);
@@ -106,9 +204,9 @@ void BoulderMarkers::body_loads(const std::vector<double>& force_x,
 }
 
 std::size_t BoulderMarkers::bytes() const {
-  return placed_.bytes() + body_.capacity() * sizeof(std::uint32_t) +
-         offset_.capacity() * sizeof(Vec3) + volume_.capacity() * sizeof(double) +
-         cells_.start.capacity() * sizeof(std::uint32_t) +
+  return placed_.bytes() + near_.capacity() + near_cells_.capacity() * sizeof(std::uint32_t) +
+         body_.capacity() * sizeof(std::uint32_t) + offset_.capacity() * sizeof(Vec3) +
+         volume_.capacity() * sizeof(double) + cells_.start.capacity() * sizeof(std::uint32_t) +
          source_.capacity() * sizeof(std::uint32_t) + arm_.capacity() * sizeof(Vec3) +
          3 * acceleration_x_.capacity() * sizeof(double);
 }

@@ -11,18 +11,19 @@ namespace {
 // xi without its normal part, rescaled to its old length: the spring follows the rotating
 // tangent plane (section 9.2).
 Vec3 onto_tangent_plane(const Vec3& spring, const Vec3& normal) {
-  const double length = norm(spring);
+  const double length2 = dot(spring, spring);
+  if (!(length2 > 0)) return Vec3{};  // a new contact: nothing to turn
   const Vec3 projected = spring - dot(spring, normal) * normal;
-  const double projected_length = norm(projected);
-  return projected_length > 0 ? (length / projected_length) * projected : Vec3{};
+  const double projected2 = dot(projected, projected);
+  return projected2 > 0 ? std::sqrt(length2 / projected2) * projected : Vec3{};
 }
 
-// F = -K xi, and xi scaled back so that |F| <= limit.
+// F = -K xi, and xi scaled back so that |F| <= limit (squared norms: a root only to cap).
 Vec3 capped_spring_force(double stiffness, double limit, Vec3& spring) {
   Vec3 force = -stiffness * spring;
-  const double magnitude = norm(force);
-  if (magnitude > limit) {
-    spring = (limit / magnitude) * spring;
+  const double magnitude2 = dot(force, force);
+  if (magnitude2 > limit * limit) {
+    spring = (limit / std::sqrt(magnitude2)) * spring;
     force = -stiffness * spring;
   }
   return force;
@@ -30,8 +31,8 @@ Vec3 capped_spring_force(double stiffness, double limit, Vec3& spring) {
 
 // F scaled to |F| <= limit.
 Vec3 capped(const Vec3& force, double limit) {
-  const double magnitude = norm(force);
-  return magnitude > limit ? (limit / magnitude) * force : force;
+  const double magnitude2 = dot(force, force);
+  return magnitude2 > limit * limit ? (limit / std::sqrt(magnitude2)) * force : force;
 }
 
 }  // namespace

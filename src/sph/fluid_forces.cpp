@@ -269,7 +269,7 @@ struct FluidLoop {
         fluid.pack(grid, fluid_cells, f.x.data(), f.y.data(), f.z.data(), lo, hi, p.fluid_reach);
         for (auto [set, c] : {std::pair{walls, &wall_markers}, std::pair{bodies, &body_markers}}) {
           c->count = 0;
-          if (set.empty()) continue;
+          if (set.empty() || (set.near && !set.near[first])) continue;
           const MarkerSet& m = *set.markers;
           c->pack(grid, *set.cells, m.x.data(), m.y.data(), m.z.data(), lo, hi, support);
         }

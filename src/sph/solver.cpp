@@ -173,7 +173,7 @@ void ParticleSolver::place_boulder_markers(double ahead) {
                 boulder_angular_acceleration_[b],
                 dem::rotate(s.orientation[b], s.angular_velocity[b], ahead)};
   }
-  boulder_markers_.place(grid_, poses);
+  boulder_markers_.place(grid_, poses, 2.0 * h_);
 }
 
 void ParticleSolver::advance_boulders(double dt) {
@@ -282,7 +282,7 @@ void ParticleSolver::evaluate_forces() {
                            boulder_markers_.acceleration());
   }
   const MarkerCells walls{&markers_, &marker_cells_},
-      body_cells{&bodies, &boulder_markers_.cells()};
+      body_cells{&bodies, &boulder_markers_.cells(), boulder_markers_.near_bodies().data()};
   const auto start = std::chrono::steady_clock::now();
   pairs_ = fluid_forces(grid_, fluid_, fluid_cells_, walls, body_cells, force_parameters_);
   force_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -31,6 +31,9 @@ struct FluidForceParameters {
 struct MarkerCells {
   const MarkerSet* markers = nullptr;
   const CellRanges* cells = nullptr;
+  // Optional, per grid cell: nonzero where a group of fluid cells starting there may have
+  // markers within the support; elsewhere the set is skipped (and its ranges need not hold).
+  const std::uint8_t* near = nullptr;
   bool empty() const { return markers == nullptr || markers->size() == 0; }
 };
 
