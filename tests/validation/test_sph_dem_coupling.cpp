@@ -29,13 +29,16 @@ struct BuoyancyResult {
   double displaced_volume;           // the lattice volume the boulder took from the fluid
   double max_speed;                  // of the fluid over the averaging window, / sqrt(g H)
   double closest;                    // nearest fluid particle to the centre at the end, / R
-  double wall_force_z;               // the tank's gauge wall_0_force_z, averaged likewise
-  double fluid_weight;               // M_fluid |g|
+  double wall_force_z;               // all walls' gauges wall_<w>_force_z, averaged likewise
+  double weight;                     // (M_fluid + M_free boulder) |g|
+  double free_speed;                 // the free boulder's largest speed over the window
 };
 
 // A sphere of radius R = `radius_dx` dx, fixed at the centre of a tank of still water (depth H =
 // 24 dx, Adami walls on the sides and the bottom, c_0 = 10 sqrt(g H), started hydrostatic with
 // Fourtakas diffusion), run for 20 acoustic crossings; the SPH force is averaged over the last 10.
+// A second, free granite boulder (R = 4 dx) rests on the floor in a corner, the tank's faces
+// its DEM walls.
 BuoyancyResult submerged_boulder(double radius_dx, double h_over_dx) {
   const double dx = 0.01, depth = 24 * dx, length = 24 * dx;
   Config c;
@@ -51,15 +54,26 @@ BuoyancyResult submerged_boulder(double radius_dx, double h_over_dx) {
   MarkerSet markers;
   std::uint32_t id = 0;
   fill_block(fluid, {{0, 0, 0}, {length, length, depth}}, dx, eos, -kG, true, 0, id);
-  const double fluid_before = static_cast<double>(fluid.size());
+  const dem::Vec3 centre{0.5 * length, 0.5 * length, 0.5 * depth};
+  std::size_t inside = 0;  // the fixed boulder's lattice points
+  for (std::size_t i = 0; i < fluid.size(); ++i) {
+    const dem::Vec3 d{fluid.x[i] - centre[0], fluid.y[i] - centre[1], fluid.z[i] - centre[2]};
+    if (dem::norm(d) < radius_dx * dx) ++inside;
+  }
   add_box_walls(markers, c.domain, {true, true, true, true, true, false}, dx, 3);
   Boulders b;
-  b.spheres.add({0.5 * length, 0.5 * length, 0.5 * depth}, radius_dx * dx, 2650, true);
+  b.spheres.add(centre, radius_dx * dx, 2650, true);
+  b.spheres.add({5 * dx, 5 * dx, 4 * dx}, 4 * dx, 2650);
+  b.walls.planes = {{{0, 0, 0}, {0, 0, 1}},
+                    {{0, 0, 0}, {1, 0, 0}},
+                    {{length, 0, 0}, {-1, 0, 0}},
+                    {{0, 0, 0}, {0, 1, 0}},
+                    {{0, length, 0}, {0, -1, 0}}};
   b.contacts.impact_speed = 1.0;
   b.lattice_point = {0.5 * dx, 0.5 * dx, 0.5 * dx};
   ParticleSolver s(c, std::move(fluid), std::move(markers), std::move(b));
   BuoyancyResult r{};
-  r.displaced_volume = (fluid_before - static_cast<double>(s.fluid().size())) * dx * dx * dx;
+  r.displaced_volume = static_cast<double>(inside) * dx * dx * dx;
   const double crossing = depth / c.fluid.sound_speed;
   run_sph_to(s, 10 * crossing);
   long samples = 0;
@@ -70,7 +84,8 @@ BuoyancyResult submerged_boulder(double radius_dx, double h_over_dx) {
     r.force_z += f[2];
     r.torque += dem::norm(t);
     for (const auto& g : s.gauges())
-      if (g.name == "wall_0_force_z") r.wall_force_z += g.value;
+      if (g.name.starts_with("wall_") && g.name.ends_with("_force_z")) r.wall_force_z += g.value;
+    r.free_speed = std::max(r.free_speed, dem::norm(s.boulders()->spheres().velocity[1]));
     r.max_speed = std::max(r.max_speed, test::sph_diagnostic(s, "max_speed"));
     ++samples;
   });
@@ -78,11 +93,10 @@ BuoyancyResult submerged_boulder(double radius_dx, double h_over_dx) {
   r.force_y /= samples;
   r.force_z /= samples;
   r.wall_force_z /= samples;
-  r.fluid_weight = test::sph_diagnostic(s, "mass") * kG;
+  r.weight = (test::sph_diagnostic(s, "mass") + s.boulders()->spheres().mass[1]) * kG;
   r.torque /= samples;
   r.max_speed /= std::sqrt(kG * depth);
   r.closest = std::numeric_limits<double>::infinity();
-  const dem::Vec3 centre = s.boulders()->spheres().position[0];
   for (std::size_t i = 0; i < s.fluid().size(); ++i) {
     const dem::Vec3 x{s.fluid().x[i], s.fluid().y[i], s.fluid().z[i]};
     r.closest =
@@ -99,8 +113,8 @@ BuoyancyResult submerged_boulder(double radius_dx, double h_over_dx) {
 // at R = 5 dx centred on a cell corner; it shrinks as R/dx grows). Buoyancy must equal
 // rho_0 g times that volume, through the marker pressures alone (section 10.1.3): within 2%
 // (measured +0.9% at h/dx = 1.3, +0.5% at 1.5, where the lattice gradient defect of the
-// hydrostatic tank is smaller). Sideways force and torque vanish by symmetry, and no fluid
-// enters the boulder.
+// hydrostatic tank is smaller). Sideways force and torque nearly vanish (the free boulder in a
+// corner breaks the symmetry a little), and no fluid enters the boulder.
 TEST(SphDemCoupling, FixedSubmergedBoulderFeelsTheHydrostaticBuoyancy) {
   const double radius_dx = 5, h_over_dx = 1.3;
   const BuoyancyResult r = submerged_boulder(radius_dx, h_over_dx);
@@ -114,14 +128,19 @@ TEST(SphDemCoupling, FixedSubmergedBoulderFeelsTheHydrostaticBuoyancy) {
       100 * (r.displaced_volume / volume - 1), r.force_x, r.force_y, r.torque, r.max_speed,
       r.closest);
   EXPECT_NEAR(r.force_z, archimedes, 0.02 * archimedes);
-  EXPECT_LT(std::hypot(r.force_x, r.force_y), 1e-6 * r.force_z);
-  EXPECT_LT(r.torque, 1e-6 * r.force_z * radius_dx * 0.01);
+  EXPECT_LT(std::hypot(r.force_x, r.force_y), 1e-3 * r.force_z);  // measured 3e-4
+  EXPECT_LT(r.torque, 1e-4 * r.force_z * radius_dx * 0.01);       // measured 4e-5
   EXPECT_GT(r.closest, 1.0 - 0.5 / radius_dx);  // no particle deeper than dx/2 into it
-  // The tank's walls carry the fluid's weight and the reaction of the buoyancy: in the still
-  // tank, wall force + F_boulder = M g (the fluid's momentum balance), within 1%.
-  std::printf("tank walls: F_z %.4f N, -(M g + F_boulder) = %.4f N\n", r.wall_force_z,
-              -(r.fluid_weight + r.force_z));
-  EXPECT_NEAR(r.wall_force_z, -(r.fluid_weight + r.force_z), 0.01 * r.fluid_weight);
+  // At rest, the momentum of fluid and free boulder changes only by gravity, the walls and the
+  // fixed boulder (section 12's coupled conservation, in its static form): the walls' gauges
+  // (fluid reactions on their markers and the free boulder's contacts) carry the weight of the
+  // fluid and the free boulder and the reaction of the fixed one's buoyancy, within 1%.
+  std::printf(
+      "tank walls: F_z %.4f N, -((M_f + M_b) g + F_fixed) = %.4f N; free boulder's "
+      "largest speed %.2e m/s\n",
+      r.wall_force_z, -(r.weight + r.force_z), r.free_speed);
+  EXPECT_NEAR(r.wall_force_z, -(r.weight + r.force_z), 0.01 * r.weight);
+  EXPECT_LT(r.free_speed, 0.01 * std::sqrt(kG * 0.24));  // it stays at rest on the floor
 }
 
 // ---- 10.1.1 Momentum of fluid and a free boulder in a periodic box ------------------------
