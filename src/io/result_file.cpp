@@ -114,6 +114,13 @@ std::string snapshot_group(int index) { return "/snapshots/" + std::to_string(in
 constexpr const char* points_name = "points";
 constexpr const char* bodies_name = "boulders";
 
+// The start of an XDMF document holding the temporal collection `name`.
+void xdmf_begin(std::ostringstream& x, const char* name) {
+  x.precision(17);
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+    << "  <Grid Name=\"" << name << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+}
+
 // An XDMF Polyvertex of n points whose positions are the dataset <group>/points.
 void write_xdmf_points(std::ostream& x, const std::string& h5, const std::string& group, long n) {
   x << "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
@@ -159,6 +166,13 @@ void write_atomically(const std::filesystem::path& path, const std::string& text
     if (!out) throw std::runtime_error("cannot write " + tmp.string());
   }
   std::filesystem::rename(tmp, path);
+}
+
+// Closes the document and writes it atomically beside `h5` with the extension `extension`.
+void xdmf_end(std::ostringstream& x, std::filesystem::path h5, const char* extension) {
+  x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  h5.replace_extension(extension);
+  write_atomically(h5, x.str());
 }
 
 }  // namespace
@@ -339,9 +353,7 @@ void ResultFile::write_bodies_xdmf() const {
   // fields as attributes (ParaView: Glyph, sphere, scale by radius with factor 2).
   const std::string h5 = path_.filename().string();
   std::ostringstream x;
-  x.precision(17);
-  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
-    << "  <Grid Name=\"boulders\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  xdmf_begin(x, "boulders");
   for (const auto& s : snapshots_) {
     if (s.body_count < 0) continue;
     const std::string group = snapshot_group(s.info.index) + "/" + bodies_name;
@@ -362,10 +374,7 @@ void ResultFile::write_bodies_xdmf() const {
     }
     x << "   </Grid>\n";
   }
-  x << "  </Grid>\n </Domain>\n</Xdmf>\n";
-  auto xdmf = path_;
-  xdmf.replace_extension(".boulders.xdmf");
-  write_atomically(xdmf, x.str());
+  xdmf_end(x, path_, ".boulders.xdmf");
 }
 
 void ResultFile::append_diagnostics(
@@ -411,9 +420,7 @@ void ResultFile::append_gauges(double time, long step, const std::vector<Gauge>&
 void ResultFile::write_xdmf() const {
   const std::string h5 = path_.filename().string();
   std::ostringstream x;
-  x.precision(17);
-  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
-    << "  <Grid Name=\"run\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  xdmf_begin(x, "run");
   const char* center = centring_ == Centring::cell ? "Cell" : "Node";
   for (const auto& written : snapshots_) {
     const auto& [s, shape, components] = std::tie(written.info, written.shape, written.components);
@@ -442,10 +449,7 @@ void ResultFile::write_xdmf() const {
     }
     x << "   </Grid>\n";
   }
-  x << "  </Grid>\n </Domain>\n</Xdmf>\n";
-  auto xdmf = path_;
-  xdmf.replace_extension(".xdmf");
-  write_atomically(xdmf, x.str());
+  xdmf_end(x, path_, ".xdmf");
 }
 
 std::vector<SnapshotInfo> list_snapshots(const std::filesystem::path& path) {

@@ -204,18 +204,8 @@ struct FluidLoop {
   // order (section 10.2).
   void reactions(MarkerCells set, double* force_x, double* force_y, double* force_z) const {
     const MarkerSet& m = *set.markers;
-    const std::vector<long> first = cell_groups(grid, m.cell);
-    const long groups = static_cast<long>(first.size()) - 1;
-#pragma omp parallel
-    {
-      CellCandidates c;
-#pragma omp for schedule(dynamic, 16)
-      for (long group = 0; group < groups; ++group) {
-        const long b = first[group], e = first[group + 1];
-        std::array<double, 3> lo, hi;
-        bounding_box(m.x.data(), m.y.data(), m.z.data(), b, e, lo, hi);
-        c.pack(grid, fluid_cells, f.x.data(), f.y.data(), f.z.data(), lo, hi, p.fluid_reach);
-        for (long k = b; k < e; ++k) {
+    for_each_marker_with_fluid(
+        grid, fluid_cells, f, m, p.fluid_reach, [&](long k, CellCandidates& c) {
           const double xk = m.x[k], yk = m.y[k], zk = m.z[k];
           c.select(xk, yk, zk, support2, ~std::uint32_t{0});
           double fx = 0, fy = 0, fz = 0;
@@ -230,9 +220,7 @@ struct FluidLoop {
           force_x[k] = fx;
           force_y[k] = fy;
           force_z[k] = fz;
-        }
-      }
-    }
+        });
   }
 
   // Writes each particle's rates to `out` (the set the loop reads, given writable).

@@ -60,20 +60,9 @@ void extrapolate(const GridGeometry& grid, const ParticleSet& f, const CellRange
                  MarkerSet& m, const Kernel kernel, double support2, double reach,
                  const TaitEquation& eos, std::array<double, 3> g, const MarkerAcceleration& a) {
   // Markers in neighbouring cells share their packed fluid candidates.
-  const std::vector<long> first = cell_groups(grid, m.cell);
-  const long groups = static_cast<long>(first.size()) - 1;
-#pragma omp parallel
-  {
-    CellCandidates c;
-#pragma omp for schedule(dynamic, 16)
-    for (long group = 0; group < groups; ++group) {
-      const long b = first[group], e = first[group + 1];
-      std::array<double, 3> lo, hi;
-      bounding_box(m.x.data(), m.y.data(), m.z.data(), b, e, lo, hi);
-      c.pack(grid, fluid_cells, f.x.data(), f.y.data(), f.z.data(), lo, hi, reach);
-      for (long k = b; k < e; ++k) extrapolate_one_marker(f, m, kernel, support2, eos, g, a, k, c);
-    }
-  }
+  for_each_marker_with_fluid(grid, fluid_cells, f, m, reach, [&](long k, CellCandidates& c) {
+    extrapolate_one_marker(f, m, kernel, support2, eos, g, a, k, c);
+  });
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "debris/sph/neighbour_grid.hpp"
+#include "debris/sph/particles.hpp"
 
 namespace debris::sph {
 
@@ -138,6 +139,29 @@ inline std::vector<long> cell_groups(const GridGeometry& grid,
   }
   first.push_back(n);
   return first;
+}
+
+// Calls visit(k, candidates) for every marker k of the cell-sorted set `m`, in parallel over
+// the groups of cell_groups: each group packs once the fluid within `reach` of its bounding
+// box, and its markers select their neighbours from that (extrapolation, reactions).
+template <typename Visit>
+void for_each_marker_with_fluid(const GridGeometry& grid, const CellRanges& fluid_cells,
+                                const ParticleSet& f, const MarkerSet& m, double reach,
+                                Visit&& visit) {
+  const std::vector<long> first = cell_groups(grid, m.cell);
+  const long groups = static_cast<long>(first.size()) - 1;
+#pragma omp parallel
+  {
+    CellCandidates c;
+#pragma omp for schedule(dynamic, 16)
+    for (long group = 0; group < groups; ++group) {
+      const long b = first[group], e = first[group + 1];
+      std::array<double, 3> lo, hi;
+      bounding_box(m.x.data(), m.y.data(), m.z.data(), b, e, lo, hi);
+      c.pack(grid, fluid_cells, f.x.data(), f.y.data(), f.z.data(), lo, hi, reach);
+      for (long k = b; k < e; ++k) visit(k, c);
+    }
+  }
 }
 
 }  // namespace debris::sph
