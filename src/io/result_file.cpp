@@ -114,6 +114,17 @@ std::string snapshot_group(int index) { return "/snapshots/" + std::to_string(in
 constexpr const char* points_name = "points";
 constexpr const char* bodies_name = "boulders";
 
+// A field as the dataset <group>/<name> of shape `dims` (+ its components), with its units and
+// components as attributes.
+void write_field(hid_t group, const Field& field, std::vector<hsize_t> dims) {
+  if (field.components != 1) dims.push_back(static_cast<hsize_t>(field.components));
+  write_dataset(group, field.name, dims, field.values.data());
+  Handle set(H5Dopen2(group, field.name.c_str(), H5P_DEFAULT), H5Dclose, field.name);
+  write_string_attribute(set, "units", field.units);
+  if (field.components != 1)
+    write_scalar_attribute(set, "components", H5T_NATIVE_INT, field.components);
+}
+
 // The start of an XDMF document holding the temporal collection `name`.
 void xdmf_begin(std::ostringstream& x, const char* name) {
   x.precision(17);
@@ -300,13 +311,7 @@ void ResultFile::write_snapshot_group(
   }
   field_units_.clear();
   for (const auto& field : fields) {
-    std::vector<hsize_t> dims(shape.begin(), shape.end());
-    if (field.components != 1) dims.push_back(static_cast<hsize_t>(field.components));
-    write_dataset(group, field.name, dims, field.values.data());
-    Handle set(H5Dopen2(group, field.name.c_str(), H5P_DEFAULT), H5Dclose, field.name);
-    write_string_attribute(set, "units", field.units);
-    if (field.components != 1)
-      write_scalar_attribute(set, "components", H5T_NATIVE_INT, field.components);
+    write_field(group, field, {shape.begin(), shape.end()});
     info.fields.push_back(field.name);
     written.components.push_back(field.components);
     field_units_.push_back(field.units);
@@ -336,13 +341,7 @@ void ResultFile::write_bodies(long parent, const BodySet& bodies) {
   write_dataset(group, points_name, {n, 3}, bodies.centres.data());
   std::string names;
   for (const auto& field : bodies.fields) {
-    std::vector<hsize_t> dims{n};
-    if (field.components != 1) dims.push_back(static_cast<hsize_t>(field.components));
-    write_dataset(group, field.name, dims, field.values.data());
-    Handle set(H5Dopen2(group, field.name.c_str(), H5P_DEFAULT), H5Dclose, field.name);
-    write_string_attribute(set, "units", field.units);
-    if (field.components != 1)
-      write_scalar_attribute(set, "components", H5T_NATIVE_INT, field.components);
+    write_field(group, field, {n});
     names += (names.empty() ? "" : ",") + field.name;
   }
   write_string_attribute(group, "fields", names);
