@@ -431,8 +431,18 @@ void DemSystem::compute_loads(double dt) {
   }
 }
 
+Vec3 DemSystem::wall_force_on_spheres() const {
+  Vec3 f{};
+  const std::size_t n = spheres_.size();
+  for (std::size_t p = 0; p < pairs_.size(); ++p) {
+    if (pairs_[p].j >= n && !spheres_.fixed[pairs_[p].i]) f += loads_[p].force;
+  }
+  return f;
+}
+
 void DemSystem::advance(double dt) {
   if (!(dt > 0) || !std::isfinite(dt)) invalid("time step must be finite and > 0");
+  if (config_.record_wall_impulse) wall_impulse_ += (0.5 * dt) * wall_force_on_spheres();
   first_half_step(spheres_, dt);
   const long n = static_cast<long>(spheres_.size());
   double v2 = 0;
@@ -445,6 +455,7 @@ void DemSystem::advance(double dt) {
   drift_ += std::sqrt(v2) * dt;
   if (drift_ > 0.5 * skin_) build_pairs();
   compute_loads(dt);
+  if (config_.record_wall_impulse) wall_impulse_ += (0.5 * dt) * wall_force_on_spheres();
   second_half_step(spheres_, dt);
   time_ += dt;
 }

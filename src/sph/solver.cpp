@@ -21,6 +21,7 @@ using dem::operator+;
 using dem::operator-;
 using dem::operator*;
 using dem::operator+=;
+using dem::operator-=;
 namespace {
 
 [[noreturn]] void invalid(const std::string& what) { throw std::invalid_argument("SPH: " + what); }
@@ -121,6 +122,7 @@ void ParticleSolver::add_boulders(Boulders boulders) {
     wall_owner_.push_back(static_cast<std::uint16_t>(k));
   for (std::uint16_t w : wall_owner_) wall_count_ = std::max(wall_count_, w + 1);
   dem::DemConfig d = boulders.contacts;
+  d.record_wall_impulse = config_.record_wall_impulse;
   d.gravity = config_.gravity;
   d.periodic = config_.periodic;
   d.box_lower = config_.domain.lower;
@@ -356,6 +358,14 @@ void ParticleSolver::advance(double dt) {
   drift_ += half * speed_n;
   if (dem_) place_boulder_markers(half);  // X^{n+1/2} = X^n + dt/2 V^n (section 11)
   evaluate_forces();
+  if (config_.record_wall_impulse && markers_.size() > 0) {
+    // The corrector moves the fluid with these loads: the walls' share, -dt sum_k f_k.
+    std::vector<double> fx, fy, fz;
+    marker_reactions(grid_, fluid_, fluid_cells_, {&markers_, &marker_cells_}, force_parameters_,
+                     fx, fy, fz);
+    for (std::size_t k = 0; k < fx.size(); ++k)
+      fluid_wall_impulse_ -= dt * dem::Vec3{fx[k], fy[k], fz[k]};
+  }
   // Corrector: v^{n+1} = v^n + dt a^{n+1/2}; x^{n+1} = x^{n+1/2} + dt/2 v^{n+1};
   // rho^{n+1} = rho^n (2 - eps)/(2 + eps), eps = -(D rho^{n+1/2}/rho^{n+1/2}) dt.
 #pragma omp parallel for schedule(static)
@@ -510,6 +520,10 @@ std::vector<runtime::Field> ParticleSolver::fields() const {
   out.push_back({"phase", "1", std::move(phase)});
   out.push_back({"id", "1", std::move(id)});
   return out;
+}
+
+dem::Vec3 ParticleSolver::wall_impulse() const {
+  return dem_ ? fluid_wall_impulse_ + dem_->wall_impulse() : fluid_wall_impulse_;
 }
 
 std::vector<io::Gauge> ParticleSolver::gauges() const {

@@ -1,7 +1,8 @@
 // Validation of the two-way SPH-DEM coupling (physics/sph-dem.md sections 10, 12.3): the
 // hydrostatic buoyancy of a fixed submerged boulder from the marker pressures alone (10.1.3),
 // the conservation of the total momentum of fluid and a free boulder in a periodic box
-// (10.1.1) with 1 and 2 threads agreeing bit for bit (section 3), and the permeability of a
+// (10.1.1) with 1 and 2 threads agreeing bit for bit (section 3), the momentum of fluid and
+// boulders in a closed box against gravity and the walls' impulse, and the permeability of a
 // periodic array of fixed spheres against Sangani & Acrivos (12.3).
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -233,6 +234,68 @@ TEST(SphDemCoupling, PeriodicBoxConservesMomentumAndIgnoresThreads) {
     EXPECT_EQ(one.boulder_x[a], two.boulder_x[a]);
     EXPECT_EQ(one.boulder_v[a], two.boulder_v[a]);
   }
+}
+
+// ---- Coupled conservation in a closed box ------------------------------------------------
+
+// A 10 dx water column collapsing in a closed box (0.2 x 0.1 x 0.2 m, lid included, dx = 1 cm)
+// onto a granite boulder resting on the floor, with a lighter one (1500 kg/m^3) starting in
+// the column; the box's faces are the boulders' DEM walls. Over 0.3 s (the surge, its impact
+// on the boulder and the far wall) the total momentum of fluid and boulders changes only by
+// gravity and the walls: P(t) - P(0) = M g t + I_walls(t), with I_walls the walls' impulse as
+// the integrator applies it (marker reactions at the half step, DEM contacts per sub-step).
+TEST(SphDemCoupling, ClosedBoxMomentumChangesOnlyByGravityAndWalls) {
+  const double dx = 0.01;
+  Config c;
+  c.spacing = dx;
+  c.fluid.sound_speed = 20 * std::sqrt(kG * 0.1);
+  c.numerics.alpha = 0.05;
+  c.domain = {{0, 0, 0}, {0.2, 0.1, 0.2}};
+  c.record_wall_impulse = true;
+  const TaitEquation eos(c.fluid.reference_density, c.fluid.sound_speed);
+  ParticleSet fluid;
+  MarkerSet markers;
+  std::uint32_t id = 0;
+  fill_block(fluid, {{0, 0, 0}, {0.1, 0.1, 0.1}}, dx, eos, -kG, true, 0, id);
+  add_box_walls(markers, c.domain, {true, true, true, true, true, true}, dx, 3);
+  Boulders b;
+  b.spheres.add({0.15, 0.05, 0.025}, 2.5 * dx, 2650);
+  b.spheres.add({0.05, 0.05, 0.06}, 2.5 * dx, 1500);
+  b.walls.planes = {{{0, 0, 0}, {0, 0, 1}}, {{0, 0, 0.2}, {0, 0, -1}},
+                    {{0, 0, 0}, {1, 0, 0}}, {{0.2, 0, 0}, {-1, 0, 0}},
+                    {{0, 0, 0}, {0, 1, 0}}, {{0, 0.1, 0}, {0, -1, 0}}};
+  b.contacts.impact_speed = 2 * std::sqrt(kG * 0.1);
+  b.lattice_point = {0.5 * dx, 0.5 * dx, 0.5 * dx};
+  ParticleSolver s(c, std::move(fluid), std::move(markers), std::move(b));
+  const auto momentum = [&] {
+    return dem::Vec3{
+        test::sph_diagnostic(s, "momentum_x") + test::sph_diagnostic(s, "boulder_momentum_x"),
+        test::sph_diagnostic(s, "momentum_y") + test::sph_diagnostic(s, "boulder_momentum_y"),
+        test::sph_diagnostic(s, "momentum_z") + test::sph_diagnostic(s, "boulder_momentum_z")};
+  };
+  const dem::Vec3 p0 = momentum();
+  const double mass = test::sph_diagnostic(s, "mass") + s.boulders()->spheres().mass[0] +
+                      s.boulders()->spheres().mass[1];
+  double worst = 0, largest_impulse = 0, boulder_speed = 0;
+  run_sph_to(s, 0.3, [&] {
+    const dem::Vec3 p = momentum(), impulse = s.wall_impulse();
+    for (int a = 0; a < 3; ++a) {
+      const double expected = p0[a] + mass * c.gravity[a] * s.time() + impulse[a];
+      worst = std::max(worst, std::abs(p[a] - expected));
+      largest_impulse = std::max(largest_impulse, std::abs(impulse[a]));
+    }
+    boulder_speed = std::max(boulder_speed, dem::norm(s.boulders()->spheres().velocity[0]));
+  });
+  const double scale = mass * kG * s.time();  // M g t
+  std::printf(
+      "closed box: largest |P - P0 - M g t - I_walls| %.2e of M g t = %.4e N s (walls' impulse "
+      "up to %.4e N s), granite boulder's top speed %.3f m/s, %ld steps, %ld DEM steps\n",
+      worst / scale, scale, largest_impulse, boulder_speed, s.step_count(), s.dem_step_count());
+  EXPECT_LT(worst, 1e-10 * scale);
+  EXPECT_GT(largest_impulse, 0.5 * scale);  // the walls carry most of the weight
+  EXPECT_GT(boulder_speed, 0.01);           // the surge moves the granite boulder
+  EXPECT_EQ(s.removed_count(), 0);
+  EXPECT_TRUE(s.state_is_finite());
 }
 
 // ---- 12.3 Flow through a periodic array of fixed spheres ----------------------------------

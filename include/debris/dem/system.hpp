@@ -65,6 +65,7 @@ struct DemConfig {
   double step_factor = 0.1;            // linear: dt = step_factor sqrt(m_min / K_n) (section 9.4)
   double skin = 0;                     // pair-list skin (m); 0: a tenth of the smallest diameter
   std::array<bool, 3> periodic{};      // periodic axes, over [box_lower, box_upper)
+  bool record_wall_impulse = false;    // accumulate the walls' impulse on the spheres
   Vec3 box_lower{}, box_upper{};
 };
 
@@ -95,6 +96,9 @@ class DemSystem {
   std::vector<Vec3> contact_forces() const;
   std::vector<Vec3> wall_forces() const;
   // Planes, triangles and segments (wall_forces' order).
+  // With record_wall_impulse: the impulse the walls have given the spheres so far, as velocity
+  // Verlet applies it (dt/2 of the wall forces before and after each step).
+  const Vec3& wall_impulse() const { return wall_impulse_; }
   std::size_t wall_count() const {
     return walls_.planes.size() + walls_.triangles.size() + walls_.segments.size();
   }
@@ -129,6 +133,8 @@ class DemSystem {
   std::vector<unsigned char> touching_;
   std::vector<ContactResult> loads_;
   std::vector<Vec3> external_force_, external_torque_;
+  Vec3 wall_impulse_{};
+  Vec3 wall_force_on_spheres() const;
   // Per sphere, its pairs in order: pair index * 2 + (0 if the sphere is i, 1 if it is j).
   std::vector<long> pair_start_, pair_entry_;
 };

@@ -53,6 +53,9 @@ struct Config {
   std::array<bool, 3> periodic{};
   // Fluid particle ids whose positions are gauges.
   std::vector<std::uint32_t> tracked_particles;
+  // Accumulate the impulse of the walls on fluid and boulders as the integrator applies it
+  // (wall_impulse(); one more pass over the wall markers per step, for conservation checks).
+  bool record_wall_impulse = false;
 };
 
 }  // namespace debris::sph

@@ -77,6 +77,9 @@ class ParticleSolver final : public runtime::Simulation {
   const coupling::BoulderMarkers& boulder_markers() const { return boulder_markers_; }
   const std::vector<dem::Vec3>& boulder_sph_force() const { return boulder_force_; }
   const std::vector<dem::Vec3>& boulder_sph_torque() const { return boulder_torque_; }
+  // With Config::record_wall_impulse: the impulse the walls have given the fluid (through their
+  // markers, at the half step that moves it) and the boulders (through DEM contacts) so far.
+  dem::Vec3 wall_impulse() const;
   // DEM steps taken inside the SPH steps so far (section 9.4).
   long dem_step_count() const { return dem_steps_; }
   const TaitEquation& equation_of_state() const { return eos_; }
@@ -128,6 +131,7 @@ class ParticleSolver final : public runtime::Simulation {
   std::vector<dem::Vec3> boulder_force_, boulder_torque_;
   std::vector<dem::Vec3> boulder_acceleration_, boulder_angular_acceleration_;
   long dem_steps_ = 0;
+  dem::Vec3 fluid_wall_impulse_{};
   std::vector<unsigned char> tracked_boulders_;
   std::vector<std::uint16_t> wall_owner_;
   int wall_count_ = 0;  // scenario walls: the largest wall index of a marker or plane + 1
