@@ -156,14 +156,7 @@ class TerminalObserver : public runtime::RunObserver {
 
 // Writes the gauges of a result file as CSV to `out` (atomically: a new file renamed).
 void write_gauges_csv(const std::filesystem::path& result, const std::filesystem::path& out) {
-  const std::string csv = io::gauges_csv(result);
-  const auto partial = std::filesystem::path(out.string() + ".partial");
-  {
-    std::ofstream f(partial, std::ios::trunc);
-    f << csv;
-    if (!f) throw std::runtime_error("cannot write " + partial.string());
-  }
-  std::filesystem::rename(partial, out);
+  io::write_atomically(out, io::gauges_csv(result));
 }
 
 int run_local(const std::string& file, const std::string& out_dir, bool gauges, const Options& o) {

@@ -433,10 +433,7 @@ void DemSystem::compute_loads(double dt) {
 
 Vec3 DemSystem::wall_force_on_spheres() const {
   Vec3 f{};
-  const std::size_t n = spheres_.size();
-  for (std::size_t p = 0; p < pairs_.size(); ++p) {
-    if (pairs_[p].j >= n && !spheres_.fixed[pairs_[p].i]) f += loads_[p].force;
-  }
+  for (const Vec3& on_wall : wall_forces()) f -= on_wall;  // only free spheres meet walls
   return f;
 }
 

@@ -167,7 +167,15 @@ std::string dimensions(const std::vector<long>& shape) {
   return text;
 }
 
-// Writes `text` to `path` through a temporary file and a rename, so readers never see half.
+// Closes the document and writes it atomically beside `h5` with the extension `extension`.
+void xdmf_end(std::ostringstream& x, std::filesystem::path h5, const char* extension) {
+  x << "  </Grid>\n </Domain>\n</Xdmf>\n";
+  h5.replace_extension(extension);
+  write_atomically(h5, x.str());
+}
+
+}  // namespace
+
 void write_atomically(const std::filesystem::path& path, const std::string& text) {
   auto tmp = path;
   tmp += ".tmp";
@@ -178,15 +186,6 @@ void write_atomically(const std::filesystem::path& path, const std::string& text
   }
   std::filesystem::rename(tmp, path);
 }
-
-// Closes the document and writes it atomically beside `h5` with the extension `extension`.
-void xdmf_end(std::ostringstream& x, std::filesystem::path h5, const char* extension) {
-  x << "  </Grid>\n </Domain>\n</Xdmf>\n";
-  h5.replace_extension(extension);
-  write_atomically(h5, x.str());
-}
-
-}  // namespace
 
 ResultFile::ResultFile(const std::filesystem::path& path, const Metadata& metadata) : path_(path) {
   std::lock_guard lock(hdf5_mutex());

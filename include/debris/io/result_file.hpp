@@ -125,6 +125,8 @@ Field read_field(const std::filesystem::path& path, int index, const std::string
 // order they were recorded, then one comma-separated row per record (17 significant digits).
 // Empty header-only text when the run recorded none.
 std::string gauges_csv(const std::filesystem::path& path);
+// Writes `text` to `path` through a temporary file and a rename, so readers never see half.
+void write_atomically(const std::filesystem::path& path, const std::string& text);
 // The file's bytes, read under the HDF5 lock so that they form a consistent file.
 std::string read_file_bytes(const std::filesystem::path& path);
 
