@@ -212,8 +212,11 @@ std::unique_ptr<runtime::Simulation> build_particles(const v1::ParticlesModel& m
         break;
       }
       case v1::Wall::kPlane:
-        sph::add_plane_wall(markers, vec3(wall.plane().point()), vec3(wall.plane().normal()), clip,
-                            dx, layers);
+        // A plate has no markers (particles_config lists it among the plates).
+        if (wall.plane().coupling() != v1::PlaneWall::COUPLING_PLATE) {
+          sph::add_plane_wall(markers, vec3(wall.plane().point()), vec3(wall.plane().normal()),
+                              clip, dx, layers);
+        }
         dem_walls.planes.push_back({vec3(wall.plane().point()), vec3(wall.plane().normal())});
         plane_owner.push_back(static_cast<std::uint16_t>(w));
         break;
@@ -447,6 +450,12 @@ sph::Config particles_config(const v1::ParticlesModel& m) {
   c.domain = box_of(m.domain());
   c.periodic = {m.periodic_x(), m.periodic_y(), m.periodic_z()};
   c.tracked_particles = {m.tracked_particles().begin(), m.tracked_particles().end()};
+  for (int w = 0; w < m.walls_size(); ++w) {
+    const auto& wall = m.walls(w);
+    if (wall.has_plane() && wall.plane().coupling() == v1::PlaneWall::COUPLING_PLATE)
+      c.plates.push_back(
+          {vec3(wall.plane().point()), vec3(wall.plane().normal()), static_cast<std::uint16_t>(w)});
+  }
 
   const auto& f = m.fluid();
   c.fluid.reference_density = f.has_density() ? f.density() : 1000.0;

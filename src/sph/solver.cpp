@@ -43,6 +43,17 @@ const Config& validated(const Config& c) {
   return c;
 }
 
+// The plates with unit normals; throws for a zero or non-finite normal or point.
+std::vector<Plate> normalised(std::vector<Plate> plates) {
+  for (Plate& p : plates) {
+    const double norm = std::hypot(p.normal[0], p.normal[1], p.normal[2]);
+    if (!(norm > 0) || !std::isfinite(norm) || !std::isfinite(p.point[0] + p.point[1] + p.point[2]))
+      invalid("a plate needs a finite point and a nonzero finite normal");
+    for (double& c : p.normal) c /= norm;
+  }
+  return plates;
+}
+
 double squared_speed(double vx, double vy, double vz) { return vx * vx + vy * vy + vz * vz; }
 
 }  // namespace
@@ -53,6 +64,11 @@ GridGeometry neighbour_grid(const Config& c, const MarkerSet& markers) {
   const std::vector<double>* coordinate[3] = {&markers.x, &markers.y, &markers.z};
   for (int a = 0; a < 3; ++a) {
     if (c.periodic[a]) continue;
+    if (!c.plates.empty()) {
+      // Room behind the plates for a particle pushed back by the backstop (removed at h).
+      lower[a] -= support;
+      upper[a] += support;
+    }
     for (double v : *coordinate[a]) {
       lower[a] = std::min(lower[a], v);
       upper[a] = std::max(upper[a], v);
@@ -68,6 +84,7 @@ ParticleSolver::ParticleSolver(const Config& config, ParticleSet fluid, MarkerSe
                                Boulders boulders)
     : config_(validated(config)),
       h_(config.numerics.h_over_dx * config.spacing),
+      plates_(normalised(config.plates)),
       eos_(config.fluid.reference_density, config.fluid.sound_speed, config.fluid.gamma,
            config.fluid.background_pressure),
       grid_(neighbour_grid(config, markers)),
@@ -96,6 +113,12 @@ ParticleSolver::ParticleSolver(const Config& config, ParticleSet fluid, MarkerSe
   }
   markers_.wall.resize(markers_.size(), 0);
   for (std::uint16_t w : markers_.wall) wall_count_ = std::max(wall_count_, w + 1);
+  for (const Plate& plate : plates_) wall_count_ = std::max(wall_count_, plate.wall + 1);
+  if (!plates_.empty())
+    plate_integrals_ = PlateIntegrals(config_.numerics.kernel, h_, config_.spacing);
+  // The backstop's stiffness from the acoustic limit at c_0 (not the step taken, which may be
+  // a short last step before an output time).
+  backstop_dt_ = config_.numerics.cfl * h_ / config_.fluid.sound_speed;
   // Markers never move: sort them once.
   std::vector<std::uint32_t> cells;
   const auto order = sort_by_cell(grid_, markers_.x, markers_.y, markers_.z, cells, marker_cells_);
@@ -244,6 +267,9 @@ void ParticleSolver::remove_escaped() {
         outside = true;
       }
     }
+    // Through a plate: more than h behind it.
+    for (const Plate& plate : plates_)
+      outside = outside || plate_distance(plate, p[0], p[1], p[2]) < -h_;
     if (outside) {
       fluid_.flags[i] |= flag_remove;
       removed_mass_ += fluid_.mass[i];
@@ -287,6 +313,10 @@ void ParticleSolver::evaluate_forces() {
       body_cells{&bodies, &boulder_markers_.cells(), boulder_markers_.near_bodies().data()};
   const auto start = std::chrono::steady_clock::now();
   pairs_ = fluid_forces(grid_, fluid_, fluid_cells_, walls, body_cells, force_parameters_);
+  if (!plates_.empty()) {
+    add_plate_forces(fluid_, plates_, plate_integrals_, force_parameters_, eos_, config_.spacing,
+                     backstop_dt_, plate_loads_);
+  }
   force_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (dem_) {
     // The SPH loads on the boulders: the reactions of their marker pairs (section 10.1).
@@ -365,6 +395,9 @@ void ParticleSolver::advance(double dt) {
                      fx, fy, fz);
     for (std::size_t k = 0; k < fx.size(); ++k)
       fluid_wall_impulse_ -= dt * dem::Vec3{fx[k], fy[k], fz[k]};
+  }
+  if (config_.record_wall_impulse) {
+    for (const auto& force : plate_loads_.force) fluid_wall_impulse_ -= dt * dem::Vec3(force);
   }
   // Corrector: v^{n+1} = v^n + dt a^{n+1/2}; x^{n+1} = x^{n+1/2} + dt/2 v^{n+1};
   // rho^{n+1} = rho^n (2 - eps)/(2 + eps), eps = -(D rho^{n+1/2}/rho^{n+1/2}) dt.
@@ -448,6 +481,11 @@ runtime::Diagnostics ParticleSolver::diagnostics() const {
       // Pairs with r < 2h per second of the last interaction loop (section 13).
       {"pair_interactions_per_second",
        force_seconds_ > 0 ? static_cast<double>(pairs_) / force_seconds_ : 0.0}};
+  if (!plates_.empty()) {
+    // The part of the plates' loads the penalty backstop carried (section 10.1.4).
+    d.push_back({"plate_backstop_share",
+                 plate_loads_.total > 0 ? plate_loads_.backstop / plate_loads_.total : 0.0});
+  }
   if (dem_) {
     const dem::SphereSet& s = dem_->spheres();
     dem::Vec3 momentum{}, sph_force{};
@@ -564,6 +602,8 @@ std::vector<io::Gauge> ParticleSolver::gauges() const {
     for (std::size_t k = 0; k < markers_.size(); ++k)
       wall_force[markers_.wall[k]] += dem::Vec3{fx[k], fy[k], fz[k]};
   }
+  for (std::size_t k = 0; k < plates_.size(); ++k)
+    wall_force[plates_[k].wall] += dem::Vec3(plate_loads_.force[k]);
   for (int w = 0; w < wall_count_; ++w)
     add3("wall_" + std::to_string(w) + "_force", "N", wall_force[w]);
   if (!config_.tracked_particles.empty()) {

@@ -145,6 +145,32 @@ TEST(ScenarioParticles, PlaneAndTerrainWallsBuildMarkers) {
   for (std::size_t k = 0; k < m.size(); ++k) EXPECT_TRUE(m.x[k] < 0 || m.z[k] < 0);
 }
 
+// A plane with COUPLING_PLATE bounds the fluid as a DEM plate (physics/sph-dem.md section 10.3):
+// no markers, a plate with a unit normal, and its load is that wall's gauge.
+TEST(ScenarioParticles, PlateWallBuildsAPlateAndNoMarkers) {
+  auto s = tank();
+  auto* p = s.mutable_particles();
+  p->clear_walls();
+  auto* plane = p->add_walls()->mutable_plane();
+  *plane->mutable_point() = vec(0, 0, 0);
+  *plane->mutable_normal() = vec(0, 0, 2);
+  plane->set_coupling(v1::PlaneWall::COUPLING_PLATE);
+  ASSERT_EQ(all_errors(s), "");
+  const auto c = scenario::particles_config(s.particles());
+  ASSERT_EQ(c.plates.size(), 1u);
+  EXPECT_EQ(c.plates[0].wall, 0);
+  const auto sim = scenario::build_simulation(s);
+  const auto& solver = dynamic_cast<const sph::ParticleSolver&>(*sim);
+  EXPECT_EQ(solver.markers().size(), 0u);
+  double load = 0;
+  for (const auto& g : solver.gauges())
+    if (g.name == "wall_0_force_z") load = g.value;
+  EXPECT_LT(load, 0.0);  // the water presses the plate down
+  // The default stays markers.
+  plane->clear_coupling();
+  EXPECT_TRUE(scenario::particles_config(s.particles()).plates.empty());
+}
+
 TEST(ScenarioParticles, SoundSpeedDefaults) {
   const double g = 9.81, h0 = 0.1;  // the block is 0.1 m high
   auto s = tank();

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "analytic.hpp"
 #include "sph_helpers.hpp"
 
 namespace {
@@ -103,19 +104,6 @@ TEST(SphHydrostaticTank, FourtakasHoldsTheProfileAndMolteniDoesNoBetter) {
 
 // ---- 12.2 Plane Poiseuille flow -----------------------------------------------------------
 
-// v_x(y, t) = F/(2 nu) y (L - y) - sum_n 4 F L^2/(nu pi^3 (2n+1)^3) sin((2n+1) pi y/L)
-//             exp(-(2n+1)^2 pi^2 nu t / L^2)   (Morris et al. 1997; section 12.2).
-double poiseuille(double y, double t, double force, double nu, double gap) {
-  double v = force / (2 * nu) * y * (gap - y);
-  for (int n = 0; n < 200; ++n) {
-    const double k = 2 * n + 1;
-    v -= 4 * force * gap * gap / (nu * std::pow(std::numbers::pi, 3) * k * k * k) *
-         std::sin(k * std::numbers::pi * y / gap) *
-         std::exp(-k * k * std::numbers::pi * std::numbers::pi * nu * t / (gap * gap));
-  }
-  return v;
-}
-
 // Morris 1997 parameters: L = 1 mm, nu = 1e-6 m^2/s, F = 2e-4 m/s^2 (v_0 = 2.5e-5 m/s), L/dx = 20,
 // alpha = 0, Adami no-slip plates at y = 0 and L, periodic in x and z (10 dx each).
 TEST(SphPoiseuille, VelocityProfileMatchesTheSeriesSolution) {
@@ -148,7 +136,7 @@ TEST(SphPoiseuille, VelocityProfileMatchesTheSeriesSolution) {
     run_sph_to(s, t * diffusion_time);
     double num = 0, den = 0;
     for (std::size_t i = 0; i < s.fluid().size(); ++i) {
-      const double exact = poiseuille(s.fluid().y[i], s.time(), force, nu, gap);
+      const double exact = test::poiseuille_velocity(s.fluid().y[i], s.time(), force, nu, gap);
       num += std::pow(s.fluid().vx[i] - exact, 2);
       den += exact * exact;
     }

@@ -42,6 +42,13 @@ struct Box {
   std::array<double, 3> lower{}, upper{};
 };
 
+// A DEM plate bounding the fluid (sections 5, 10.3): an infinite fixed plane with its normal
+// into the fluid (normalised by the solver); `wall` is its scenario wall (gauges).
+struct Plate {
+  std::array<double, 3> point{}, normal{};
+  std::uint16_t wall = 0;
+};
+
 struct Config {
   double spacing = 0.0;  // dx, m
   FluidMaterial fluid;
@@ -56,6 +63,8 @@ struct Config {
   // Accumulate the impulse of the walls on fluid and boulders as the integrator applies it
   // (wall_impulse(); one more pass over the wall markers per step, for conservation checks).
   bool record_wall_impulse = false;
+  // Plates bounding the fluid through the virtual particle (plate_walls.hpp), besides markers.
+  std::vector<Plate> plates;
 };
 
 }  // namespace debris::sph

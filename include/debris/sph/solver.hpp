@@ -14,6 +14,7 @@
 #include "debris/sph/fluid_forces.hpp"
 #include "debris/sph/neighbour_grid.hpp"
 #include "debris/sph/particles.hpp"
+#include "debris/sph/plate_walls.hpp"
 
 namespace debris::sph {
 
@@ -120,6 +121,10 @@ class ParticleSolver final : public runtime::Simulation {
 
   Config config_;
   double h_;
+  std::vector<Plate> plates_;  // unit normals
+  PlateIntegrals plate_integrals_;
+  PlateLoads plate_loads_;  // of the last evaluation
+  double backstop_dt_ = 0;  // the time step that sets the plates' backstop stiffness
   TaitEquation eos_;
   FluidForceParameters force_parameters_;
   GridGeometry grid_;
