@@ -14,27 +14,36 @@ void check(const grpc::Status& status) {
   if (!status.ok()) throw ClientError(status.error_code(), status.error_message());
 }
 
-std::unique_ptr<grpc::ClientContext> unary_context() {
-  auto context = std::make_unique<grpc::ClientContext>();
-  context->set_deadline(std::chrono::system_clock::now() + unary_deadline);
-  return context;
-}
-
 }  // namespace
 
-Client::Client(const std::string& address) {
+Client::Client(const std::string& address, Connection connection)
+    : token_(std::move(connection.token)) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(max_message_bytes);
   args.SetMaxSendMessageSize(max_message_bytes);
-  stub_ = v1::SimulationService::NewStub(
-      grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args));
+  std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
+  if (!connection.ca_pem.empty()) {
+    grpc::SslCredentialsOptions tls;
+    tls.pem_root_certs = connection.ca_pem;
+    tls.pem_cert_chain = connection.client_cert_pem;
+    tls.pem_private_key = connection.client_key_pem;
+    credentials = grpc::SslCredentials(tls);
+  }
+  stub_ = v1::SimulationService::NewStub(grpc::CreateCustomChannel(address, credentials, args));
+}
+
+std::unique_ptr<grpc::ClientContext> Client::context(bool unary) const {
+  auto context = std::make_unique<grpc::ClientContext>();
+  if (unary) context->set_deadline(std::chrono::system_clock::now() + unary_deadline);
+  if (!token_.empty()) context->AddMetadata("authorization", "Bearer " + token_);
+  return context;
 }
 
 v1::Run Client::submit(const v1::Scenario& scenario) {
   v1::SubmitRunRequest request;
   *request.mutable_scenario() = scenario;
   v1::Run run;
-  check(stub_->SubmitRun(unary_context().get(), request, &run));
+  check(stub_->SubmitRun(context().get(), request, &run));
   return run;
 }
 
@@ -42,7 +51,7 @@ v1::ValidateScenarioResponse Client::validate(const v1::Scenario& scenario) {
   v1::ValidateScenarioRequest request;
   *request.mutable_scenario() = scenario;
   v1::ValidateScenarioResponse response;
-  check(stub_->ValidateScenario(unary_context().get(), request, &response));
+  check(stub_->ValidateScenario(context().get(), request, &response));
   return response;
 }
 
@@ -50,7 +59,7 @@ v1::Run Client::get(const std::string& id) {
   v1::GetRunRequest request;
   request.set_id(id);
   v1::Run run;
-  check(stub_->GetRun(unary_context().get(), request, &run));
+  check(stub_->GetRun(context().get(), request, &run));
   return run;
 }
 
@@ -61,7 +70,7 @@ std::vector<v1::Run> Client::list(v1::RunState state, int page_size) {
   request.set_page_size(page_size);
   do {
     v1::ListRunsResponse response;
-    check(stub_->ListRuns(unary_context().get(), request, &response));
+    check(stub_->ListRuns(context().get(), request, &response));
     runs.insert(runs.end(), response.runs().begin(), response.runs().end());
     request.set_page_token(response.next_page_token());
   } while (!request.page_token().empty());
@@ -72,7 +81,7 @@ v1::Run Client::cancel(const std::string& id) {
   v1::CancelRunRequest request;
   request.set_id(id);
   v1::Run run;
-  check(stub_->CancelRun(unary_context().get(), request, &run));
+  check(stub_->CancelRun(context().get(), request, &run));
   return run;
 }
 
@@ -80,22 +89,22 @@ void Client::remove(const std::string& id) {
   v1::DeleteRunRequest request;
   request.set_id(id);
   v1::DeleteRunResponse response;
-  check(stub_->DeleteRun(unary_context().get(), request, &response));
+  check(stub_->DeleteRun(context().get(), request, &response));
 }
 
 long Client::watch(const std::string& id, long after_seq,
                    const std::function<bool(const v1::RunEvent&)>& on_event) {
-  grpc::ClientContext context;
+  const auto context = this->context(false);
   v1::WatchRunRequest request;
   request.set_id(id);
   request.set_after_seq(after_seq);
-  auto reader = stub_->WatchRun(&context, request);
+  auto reader = stub_->WatchRun(context.get(), request);
   v1::RunEvent event;
   long last = after_seq;
   while (reader->Read(&event)) {
     if (event.seq() > 0) last = event.seq();
     if (!on_event(event)) {
-      context.TryCancel();
+      context->TryCancel();
       reader->Finish();
       return last;
     }
@@ -106,13 +115,13 @@ long Client::watch(const std::string& id, long after_seq,
 
 Snapshot Client::read_snapshot(const std::string& id, int index,
                                const std::vector<std::string>& fields, int chunk_values) {
-  grpc::ClientContext context;
+  const auto context = this->context(false);
   v1::ReadSnapshotRequest request;
   request.set_id(id);
   request.set_index(index);
   request.set_chunk_values(chunk_values);
   for (const auto& f : fields) request.add_fields(f);
-  auto reader = stub_->ReadSnapshot(&context, request);
+  auto reader = stub_->ReadSnapshot(context.get(), request);
   Snapshot snapshot;
   v1::FieldChunk chunk;
   while (reader->Read(&chunk)) {
@@ -133,10 +142,10 @@ Snapshot Client::read_snapshot(const std::string& id, int index,
 }
 
 long Client::download_result(const std::string& id, const std::filesystem::path& path) {
-  grpc::ClientContext context;
+  const auto context = this->context(false);
   v1::ReadResultFileRequest request;
   request.set_id(id);
-  auto reader = stub_->ReadResultFile(&context, request);
+  auto reader = stub_->ReadResultFile(context.get(), request);
   auto tmp = path;
   tmp += ".part";
   std::ofstream out(tmp, std::ios::binary | std::ios::trunc);

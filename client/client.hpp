@@ -33,10 +33,18 @@ struct Snapshot {
   std::vector<std::vector<long>> shapes;  // of each field (a vector field has one more)
 };
 
+// How to reach the daemon: a bearer token for its tokens file (empty: none), and TLS with the
+// CA that signed its certificate (PEM text; empty: plain, loopback daemons only), with the
+// client's own certificate and key for mutual TLS.
+struct Connection {
+  std::string token;
+  std::string ca_pem, client_cert_pem, client_key_pem;
+};
+
 class Client {
  public:
-  // address: host:port; the environment variable DEBRIS_SERVER is read by the CLI, not here.
-  explicit Client(const std::string& address);
+  // address: host:port; the environment variables are read by the CLI, not here.
+  explicit Client(const std::string& address, Connection connection = {});
 
   v1::Run submit(const v1::Scenario& scenario);
   v1::ValidateScenarioResponse validate(const v1::Scenario& scenario);
@@ -56,7 +64,11 @@ class Client {
   long download_result(const std::string& id, const std::filesystem::path& path);
 
  private:
+  // A context for one call: the token's metadata and, for unary calls, the deadline.
+  std::unique_ptr<grpc::ClientContext> context(bool unary = true) const;
+
   std::unique_ptr<v1::SimulationService::Stub> stub_;
+  std::string token_;
 };
 
 }  // namespace debris::client

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <thread>
 
 #include "client.hpp"
@@ -31,7 +32,30 @@ enum Exit : int {
   run_failed = 4,
   cannot_connect = 5,
   conflict = 6,
+  not_authorised = 7,
 };
+
+std::string env_or(const char* name) {
+  const char* value = std::getenv(name);
+  return value ? value : "";
+}
+
+// The whole file; a client::ClientError (INVALID_ARGUMENT) naming the option if unreadable.
+std::string read_text(const std::string& path, const char* option) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in)
+    throw client::ClientError(grpc::StatusCode::INVALID_ARGUMENT,
+                              std::string(option) + ": cannot read " + path);
+  return text.str();
+}
+
+// Without leading and trailing white space (a token file ends with a newline).
+std::string trimmed(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n"), e = s.find_last_not_of(" \t\r\n");
+  return b == std::string::npos ? "" : s.substr(b, e - b + 1);
+}
 
 int exit_code(grpc::StatusCode code) {
   switch (code) {
@@ -44,6 +68,9 @@ int exit_code(grpc::StatusCode code) {
       return cannot_connect;
     case grpc::StatusCode::FAILED_PRECONDITION:
       return conflict;
+    case grpc::StatusCode::UNAUTHENTICATED:
+    case grpc::StatusCode::PERMISSION_DENIED:
+      return not_authorised;
     default:
       return error;
   }
@@ -238,6 +265,19 @@ int main(int argc, char** argv) {
   app.add_option("--server", o.server, "Daemon address (or the environment variable DEBRIS_SERVER)")
       ->capture_default_str();
   app.add_flag("--json", o.json, "Machine-readable output: one JSON object per line");
+  // The token comes from the environment or a file, never from the command line (which other
+  // users of the machine can see in the process list).
+  std::string token_file = env_or("DEBRIS_TOKEN_FILE"), ca_cert = env_or("DEBRIS_CA_CERT"),
+              client_cert = env_or("DEBRIS_CLIENT_CERT"), client_key = env_or("DEBRIS_CLIENT_KEY");
+  app.add_option("--token-file", token_file,
+                 "File holding the bearer token (or DEBRIS_TOKEN_FILE; or the token itself in "
+                 "DEBRIS_TOKEN)");
+  app.add_option("--ca-cert", ca_cert,
+                 "CA certificate (PEM) of a TLS daemon (or DEBRIS_CA_CERT); none: plain");
+  app.add_option("--client-cert", client_cert,
+                 "Client certificate (PEM) for mutual TLS (or DEBRIS_CLIENT_CERT)");
+  app.add_option("--client-key", client_key,
+                 "Client private key (PEM) for mutual TLS (or DEBRIS_CLIENT_KEY)");
 
   std::string file, id, out, state;
   bool follow = false;
@@ -276,7 +316,13 @@ int main(int argc, char** argv) {
   try {
     if (*validate) return validate_local(file, o);
     if (*run) return run_local(file, out, gauges, o);
-    client::Client c(o.server);
+    client::Connection connection;
+    connection.token = env_or("DEBRIS_TOKEN");
+    if (!token_file.empty()) connection.token = trimmed(read_text(token_file, "--token-file"));
+    if (!ca_cert.empty()) connection.ca_pem = read_text(ca_cert, "--ca-cert");
+    if (!client_cert.empty()) connection.client_cert_pem = read_text(client_cert, "--client-cert");
+    if (!client_key.empty()) connection.client_key_pem = read_text(client_key, "--client-key");
+    client::Client c(o.server, connection);
     if (*submit) {
       const auto scenario = scenario::load_scenario_file(file);
       const auto submitted = c.submit(scenario);

@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
-  libhdf5-dev libeigen3-dev libsqlite3-dev libcli11-dev libspdlog-dev
+  libhdf5-dev libeigen3-dev libsqlite3-dev libcli11-dev libspdlog-dev libssl-dev openssl
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 

@@ -6,12 +6,52 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 namespace debris::server {
 
 namespace {
 constexpr int max_message_bytes = 64 << 20;  // scenarios with inlined rasters
+
+std::string read_pem(const std::filesystem::path& path, const char* option) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in || text.str().find("-----BEGIN") == std::string::npos)
+    throw std::invalid_argument(std::string(option) + ": cannot read a PEM file at " +
+                                path.string());
+  return text.str();
+}
+
+// 127.0.0.1 (or any 127.x), [::1], localhost.
+bool is_loopback(const std::string& listen) {
+  const auto host = listen.substr(0, listen.rfind(':'));
+  return host == "localhost" || host == "[::1]" || host.starts_with("127.");
+}
+
+}  // namespace
+
+std::shared_ptr<grpc::ServerCredentials> server_credentials(const DaemonConfig& config) {
+  if (config.tls_cert.empty() != config.tls_key.empty())
+    throw std::invalid_argument("--tls-cert and --tls-key: give both or neither");
+  if (config.tls_cert.empty()) {
+    if (!config.tls_client_ca.empty())
+      throw std::invalid_argument("--tls-client-ca: needs --tls-cert and --tls-key");
+    if (!is_loopback(config.listen))
+      throw std::invalid_argument("--listen " + config.listen +
+                                  ": a non-loopback address needs TLS (--tls-cert and --tls-key)");
+    return grpc::InsecureServerCredentials();
+  }
+  grpc::SslServerCredentialsOptions options;
+  options.pem_key_cert_pairs.push_back(
+      {read_pem(config.tls_key, "--tls-key"), read_pem(config.tls_cert, "--tls-cert")});
+  if (!config.tls_client_ca.empty()) {
+    options.pem_root_certs = read_pem(config.tls_client_ca, "--tls-client-ca");
+    options.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
+  }
+  return grpc::SslServerCredentials(options);
 }
 
 Daemon::Daemon(DaemonConfig config) : config_(std::move(config)) {
@@ -19,6 +59,7 @@ Daemon::Daemon(DaemonConfig config) : config_(std::move(config)) {
   if (config_.threads_per_run < 0) throw std::invalid_argument("--threads-per-run: must be >= 0");
   if (config_.threads_per_run == 0)
     config_.threads_per_run = std::max(1, omp_get_num_procs() / config_.workers);
+  if (!config_.tokens_file.empty()) access_ = AccessControl::from_file(config_.tokens_file);
 }
 
 Daemon::~Daemon() { shutdown(); }
@@ -31,13 +72,13 @@ std::string Daemon::start() {
                  v1::RunState_Name(run.state()), run.message());
   manager_ = std::make_unique<RunManager>(*store_, config_.data_dir / "runs", config_.workers,
                                           config_.threads_per_run);
-  service_ = std::make_unique<SimulationServiceImpl>(*manager_);
+  service_ = std::make_unique<SimulationServiceImpl>(*manager_, access_);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(config_.listen, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(config_.listen, server_credentials(config_), &port);
   builder.SetMaxReceiveMessageSize(max_message_bytes);
   builder.RegisterService(service_.get());
   server_ = builder.BuildAndStart();

@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "access.hpp"
 #include "run_manager.hpp"
 #include "service.hpp"
 #include "store.hpp"
@@ -19,7 +20,17 @@ struct DaemonConfig {
   int workers = 1;
   int threads_per_run = 0;  // 0: the machine's cores divided among the workers
   int max_attempts = 3;     // starts of one run before a crash marks it FAILED
+  // Access control (access.hpp): the tokens file; empty: none, every caller is the admin.
+  std::filesystem::path tokens_file;
+  // TLS: the server's certificate chain and private key (PEM); with a client CA, clients must
+  // present a certificate it signed (mutual TLS). Without TLS the daemon listens on loopback
+  // only.
+  std::filesystem::path tls_cert, tls_key, tls_client_ca;
 };
+
+// The credentials of the listening port for `config` (TLS or, on loopback only, plain);
+// throws std::invalid_argument naming the option at fault.
+std::shared_ptr<grpc::ServerCredentials> server_credentials(const DaemonConfig& config);
 
 class Daemon {
  public:
@@ -33,6 +44,7 @@ class Daemon {
 
  private:
   DaemonConfig config_;
+  AccessControl access_;
   std::unique_ptr<Store> store_;
   std::unique_ptr<RunManager> manager_;
   std::unique_ptr<SimulationServiceImpl> service_;

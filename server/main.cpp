@@ -25,6 +25,13 @@ int main(int argc, char** argv) {
                  "OpenMP threads of each run (0: cores / workers)")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
+  app.add_option("--tokens", config.tokens_file,
+                 "Tokens file: lines '<user> <role> <sha256 hex of the token>', role user or "
+                 "admin (default: none, every caller is the admin)");
+  app.add_option("--tls-cert", config.tls_cert, "Server certificate chain (PEM) for TLS");
+  app.add_option("--tls-key", config.tls_key, "Server private key (PEM) for TLS");
+  app.add_option("--tls-client-ca", config.tls_client_ca,
+                 "CA (PEM) whose client certificates are required (mutual TLS)");
   std::string address_file;
   app.add_option("--address-file", address_file,
                  "Write the bound address here once listening (default DATA/debrisd.address)");

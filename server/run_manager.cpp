@@ -91,10 +91,11 @@ void RunManager::stop() {
   workers_.clear();  // joins
 }
 
-v1::Run RunManager::submit(const v1::Scenario& scenario) {
+v1::Run RunManager::submit(const v1::Scenario& scenario, const std::string& owner) {
   v1::Run run;
   run.set_id(new_run_id());
   run.set_name(scenario.name());
+  run.set_owner(owner);
   run.set_created_unix_ms(now_unix_ms());
   run.set_result_dir(run_dir(run.id()).string());
   *run.mutable_scenario() = scenario;

@@ -23,8 +23,8 @@ class RunManager {
   // Stops the workers; runs in progress are queued again for the next start.
   void stop();
 
-  // Queues a validated scenario.
-  v1::Run submit(const v1::Scenario& scenario);
+  // Queues a validated scenario for `owner`.
+  v1::Run submit(const v1::Scenario& scenario, const std::string& owner);
   // Cancels a queued run at once, a running one at its next step. Throws std::out_of_range
   // (no such run) or std::logic_error (already finished).
   v1::Run cancel(const std::string& id);

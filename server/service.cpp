@@ -26,11 +26,17 @@ std::vector<FieldError> scenario_errors(const v1::Scenario& scenario) {
   return scenario::check_scenario(scenario);
 }
 
-// Runs every RPC body with the same translation of exceptions into status codes.
+// Authenticates the caller and runs the RPC body with it, translating exceptions into status
+// codes the same way for every RPC.
 template <typename Body>
-Status guarded(const char* rpc, Body&& body) {
+Status guarded(const char* rpc, const AccessControl& access, const grpc::ServerContext* context,
+               Body&& body) {
   try {
-    return body();
+    const auto who = access.authenticate(*context);
+    if (!who)
+      return {StatusCode::UNAUTHENTICATED,
+              "a valid token is required: metadata 'authorization: Bearer <token>'"};
+    return body(*who);
   } catch (const std::out_of_range& e) {
     return {StatusCode::NOT_FOUND, e.what()};
   } catch (const std::logic_error& e) {
@@ -41,28 +47,36 @@ Status guarded(const char* rpc, Body&& body) {
   }
 }
 
-v1::Run require_run(Store& store, const std::string& id) {
-  auto run = store.get_run(id);
-  if (!run) throw std::out_of_range("no run '" + id + "'");
-  return *run;
+// A run as the API answers it: with the daemon's version.
+v1::Run& stamped(v1::Run& run) {
+  run.set_daemon_version(DEBRIS_VERSION);
+  return run;
 }
 
 }  // namespace
 
-Status SimulationServiceImpl::SubmitRun(grpc::ServerContext*, const v1::SubmitRunRequest* request,
-                                        v1::Run* response) {
-  return guarded("SubmitRun", [&] {
+v1::Run SimulationServiceImpl::visible_run(const Principal& who, const std::string& id) {
+  auto run = manager_.store().get_run(id);
+  if (!run || !AccessControl::may_access(who, run->owner()))
+    throw std::out_of_range("no run '" + id + "'");
+  return *run;
+}
+
+Status SimulationServiceImpl::SubmitRun(grpc::ServerContext* context,
+                                        const v1::SubmitRunRequest* request, v1::Run* response) {
+  return guarded("SubmitRun", access_, context, [&](const Principal& who) {
     const auto errors = scenario_errors(request->scenario());
     if (!errors.empty()) return Status(StatusCode::INVALID_ARGUMENT, describe(errors));
-    *response = manager_.submit(request->scenario());
+    *response = manager_.submit(request->scenario(), who.user);
+    stamped(*response);
     return Status::OK;
   });
 }
 
-Status SimulationServiceImpl::ValidateScenario(grpc::ServerContext*,
+Status SimulationServiceImpl::ValidateScenario(grpc::ServerContext* context,
                                                const v1::ValidateScenarioRequest* request,
                                                v1::ValidateScenarioResponse* response) {
-  return guarded("ValidateScenario", [&] {
+  return guarded("ValidateScenario", access_, context, [&](const Principal&) {
     for (const auto& e : scenario_errors(request->scenario())) {
       auto* error = response->add_errors();
       error->set_field(e.field);
@@ -74,17 +88,19 @@ Status SimulationServiceImpl::ValidateScenario(grpc::ServerContext*,
   });
 }
 
-Status SimulationServiceImpl::GetRun(grpc::ServerContext*, const v1::GetRunRequest* request,
+Status SimulationServiceImpl::GetRun(grpc::ServerContext* context, const v1::GetRunRequest* request,
                                      v1::Run* response) {
-  return guarded("GetRun", [&] {
-    *response = require_run(manager_.store(), request->id());
+  return guarded("GetRun", access_, context, [&](const Principal& who) {
+    *response = visible_run(who, request->id());
+    stamped(*response);
     return Status::OK;
   });
 }
 
-Status SimulationServiceImpl::ListRuns(grpc::ServerContext*, const v1::ListRunsRequest* request,
+Status SimulationServiceImpl::ListRuns(grpc::ServerContext* context,
+                                       const v1::ListRunsRequest* request,
                                        v1::ListRunsResponse* response) {
-  return guarded("ListRuns", [&] {
+  return guarded("ListRuns", access_, context, [&](const Principal& who) {
     if (request->page_size() < 0 || request->page_size() > max_page)
       return Status(StatusCode::INVALID_ARGUMENT,
                     "page_size: must be in [0, " + std::to_string(max_page) + "]");
@@ -98,9 +114,12 @@ Status SimulationServiceImpl::ListRuns(grpc::ServerContext*, const v1::ListRunsR
     }
     const int limit = request->page_size() == 0 ? default_page : request->page_size();
     long cursor = 0;
-    auto runs = manager_.store().list_runs(request->state(), after, limit, &cursor);
+    // A user lists their own runs, an admin everyone's.
+    auto runs = manager_.store().list_runs(request->state(), after, limit, &cursor,
+                                           who.admin ? nullptr : &who.user);
     for (auto& run : runs) {
       run.clear_scenario();
+      stamped(run);
       *response->add_runs() = std::move(run);
     }
     if (static_cast<int>(runs.size()) == limit)
@@ -109,17 +128,21 @@ Status SimulationServiceImpl::ListRuns(grpc::ServerContext*, const v1::ListRunsR
   });
 }
 
-Status SimulationServiceImpl::CancelRun(grpc::ServerContext*, const v1::CancelRunRequest* request,
-                                        v1::Run* response) {
-  return guarded("CancelRun", [&] {
+Status SimulationServiceImpl::CancelRun(grpc::ServerContext* context,
+                                        const v1::CancelRunRequest* request, v1::Run* response) {
+  return guarded("CancelRun", access_, context, [&](const Principal& who) {
+    visible_run(who, request->id());
     *response = manager_.cancel(request->id());
+    stamped(*response);
     return Status::OK;
   });
 }
 
-Status SimulationServiceImpl::DeleteRun(grpc::ServerContext*, const v1::DeleteRunRequest* request,
+Status SimulationServiceImpl::DeleteRun(grpc::ServerContext* context,
+                                        const v1::DeleteRunRequest* request,
                                         v1::DeleteRunResponse*) {
-  return guarded("DeleteRun", [&] {
+  return guarded("DeleteRun", access_, context, [&](const Principal& who) {
+    visible_run(who, request->id());
     manager_.remove(request->id());
     return Status::OK;
   });
@@ -128,9 +151,10 @@ Status SimulationServiceImpl::DeleteRun(grpc::ServerContext*, const v1::DeleteRu
 Status SimulationServiceImpl::WatchRun(grpc::ServerContext* context,
                                        const v1::WatchRunRequest* request,
                                        grpc::ServerWriter<v1::RunEvent>* writer) {
-  return guarded("WatchRun", [&] {
+  return guarded("WatchRun", access_, context, [&](const Principal& who) {
     auto& store = manager_.store();
-    auto current = require_run(store, request->id());
+    auto current = visible_run(who, request->id());
+    stamped(current);
     v1::RunEvent opening;
     opening.set_seq(0);
     opening.set_time_unix_ms(now_unix_ms());
@@ -157,8 +181,8 @@ Status SimulationServiceImpl::WatchRun(grpc::ServerContext* context,
 Status SimulationServiceImpl::ReadSnapshot(grpc::ServerContext* context,
                                            const v1::ReadSnapshotRequest* request,
                                            grpc::ServerWriter<v1::FieldChunk>* writer) {
-  return guarded("ReadSnapshot", [&] {
-    require_run(manager_.store(), request->id());
+  return guarded("ReadSnapshot", access_, context, [&](const Principal& who) {
+    visible_run(who, request->id());
     const auto path = manager_.run_dir(request->id()) / "result.h5";
     if (!std::filesystem::exists(path))
       throw std::out_of_range("run '" + request->id() + "' has no results yet");
@@ -199,8 +223,8 @@ Status SimulationServiceImpl::ReadSnapshot(grpc::ServerContext* context,
 Status SimulationServiceImpl::ReadResultFile(grpc::ServerContext* context,
                                              const v1::ReadResultFileRequest* request,
                                              grpc::ServerWriter<v1::FileChunk>* writer) {
-  return guarded("ReadResultFile", [&] {
-    require_run(manager_.store(), request->id());
+  return guarded("ReadResultFile", access_, context, [&](const Principal& who) {
+    visible_run(who, request->id());
     const auto bytes = io::read_file_bytes(manager_.run_dir(request->id()) / "result.h5");
     for (size_t offset = 0; offset == 0 || offset < bytes.size(); offset += file_chunk_bytes) {
       if (context->IsCancelled()) return Status(StatusCode::CANCELLED, "client went away");

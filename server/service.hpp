@@ -1,5 +1,7 @@
 #pragma once
-// SimulationService: the v1 gRPC API over the store and the run manager.
+// SimulationService: the v1 gRPC API over the store and the run manager. Every call is
+// authenticated (access.hpp); a user sees only the runs they submitted, an admin all of them.
+#include "access.hpp"
 #include "debris/v1/service.grpc.pb.h"
 #include "run_manager.hpp"
 
@@ -7,7 +9,8 @@ namespace debris::server {
 
 class SimulationServiceImpl final : public v1::SimulationService::Service {
  public:
-  explicit SimulationServiceImpl(RunManager& manager) : manager_(manager) {}
+  SimulationServiceImpl(RunManager& manager, const AccessControl& access)
+      : manager_(manager), access_(access) {}
 
   grpc::Status SubmitRun(grpc::ServerContext*, const v1::SubmitRunRequest*, v1::Run*) override;
   grpc::Status ValidateScenario(grpc::ServerContext*, const v1::ValidateScenarioRequest*,
@@ -26,7 +29,12 @@ class SimulationServiceImpl final : public v1::SimulationService::Service {
                               grpc::ServerWriter<v1::FileChunk>*) override;
 
  private:
+  // The run if `who` may see it; std::out_of_range ("no run", NOT_FOUND) otherwise, the same
+  // answer as for a run that does not exist.
+  v1::Run visible_run(const Principal& who, const std::string& id);
+
   RunManager& manager_;
+  const AccessControl& access_;
 };
 
 }  // namespace debris::server

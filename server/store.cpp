@@ -108,6 +108,14 @@ Store::Store(const std::filesystem::path& database) {
       " seq INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT UNIQUE NOT NULL,"
       " state INTEGER NOT NULL, record BLOB NOT NULL)");
   exec("CREATE INDEX IF NOT EXISTS runs_state ON runs(state, seq)");
+  // The owner column (stores from before access control have none: their runs are the
+  // admin's, owner '').
+  bool has_owner = false;
+  {
+    Statement q(db_, "PRAGMA table_info(runs)");
+    while (q.step()) has_owner = has_owner || q.blob(1) == "owner";
+  }
+  if (!has_owner) exec("ALTER TABLE runs ADD COLUMN owner TEXT NOT NULL DEFAULT ''");
   exec(
       "CREATE TABLE IF NOT EXISTS events ("
       " run_id TEXT NOT NULL, seq INTEGER NOT NULL, event BLOB NOT NULL,"
@@ -169,8 +177,9 @@ v1::Run Store::insert_run(const v1::Run& run) {
   stored.set_state(v1::QUEUED);
   stored.set_last_event_seq(0);
   {
-    Statement q(db_, "INSERT INTO runs(id, state, record) VALUES (?, ?, ?)");
+    Statement q(db_, "INSERT INTO runs(id, state, record, owner) VALUES (?, ?, ?, ?)");
     q.bind(1, stored.id()).bind(2, stored.state()).bind_blob(3, stored.SerializeAsString());
+    q.bind(4, stored.owner());
     q.step();
   }
   v1::RunEvent event;
@@ -185,18 +194,15 @@ std::optional<v1::Run> Store::get_run(const std::string& id) {
   return get_run_locked(id);
 }
 
-std::vector<v1::Run> Store::list_runs(v1::RunState state, long after, int limit,
-                                      long* last_cursor) {
+std::vector<v1::Run> Store::list_runs(v1::RunState state, long after, int limit, long* last_cursor,
+                                      const std::string* owner) {
   std::lock_guard lock(mutex_);
-  const bool all = state == v1::RUN_STATE_UNSPECIFIED;
-  Statement q(db_, all ? "SELECT seq, record FROM runs WHERE seq > ? ORDER BY seq LIMIT ?"
-                       : "SELECT seq, record FROM runs WHERE seq > ? AND state = ? "
-                         "ORDER BY seq LIMIT ?");
-  q.bind(1, after);
-  if (all)
-    q.bind(2, limit);
-  else
-    q.bind(2, state).bind(3, limit);
+  // ?2 = 0: any state; ?3 = 0: any owner.
+  Statement q(db_,
+              "SELECT seq, record FROM runs WHERE seq > ?1 AND (?2 = 0 OR state = ?2) AND "
+              "(?3 = 0 OR owner = ?4) ORDER BY seq LIMIT ?5");
+  q.bind(1, after).bind(2, state).bind(3, owner ? 1 : 0).bind(4, owner ? *owner : "");
+  q.bind(5, limit);
   std::vector<v1::Run> runs;
   *last_cursor = 0;
   while (q.step()) {

@@ -24,8 +24,10 @@ class Store {
   // state event; returns the run as stored.
   v1::Run insert_run(const v1::Run& run);
   std::optional<v1::Run> get_run(const std::string& id);
-  // Runs in submission order after the cursor `after` (0: from the start).
-  std::vector<v1::Run> list_runs(v1::RunState state, long after, int limit, long* last_cursor);
+  // Runs in submission order after the cursor `after` (0: from the start), of one owner
+  // unless `owner` is null.
+  std::vector<v1::Run> list_runs(v1::RunState state, long after, int limit, long* last_cursor,
+                                 const std::string* owner = nullptr);
   // The oldest QUEUED run, now RUNNING with attempts + 1 (and the state event), if any.
   std::optional<v1::Run> claim_next_queued();
   // Changes the state (and message, finish time for final states) and appends the event.

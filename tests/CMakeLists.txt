@@ -25,7 +25,7 @@ file(GLOB VALIDATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/validat
 debris_test(validation_tests SOURCES ${VALIDATION_TESTS} LABELS validation)
 
 file(GLOB SERVICE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/*.cpp)
-debris_test(service_tests SOURCES ${SERVICE_TESTS} LABELS service LIBS debris_client)
+debris_test(service_tests SOURCES ${SERVICE_TESTS} LABELS service LIBS debris_client debris_server)
 add_dependencies(service_tests debrisd debris_cli)
 
 file(GLOB LONG_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/validation/long/*.cpp)

@@ -25,8 +25,14 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
 
 class DaemonProcess {
  public:
-  DaemonProcess(const std::filesystem::path& data, int workers = 1, int threads = 1)
-      : data_(data), workers_(workers), threads_(threads) {
+  // `extra`: more options for debrisd (--tokens, --tls-cert, ...); `listen` its address.
+  DaemonProcess(const std::filesystem::path& data, int workers = 1, int threads = 1,
+                std::vector<std::string> extra = {}, std::string listen = "127.0.0.1:0")
+      : data_(data),
+        workers_(workers),
+        threads_(threads),
+        extra_(std::move(extra)),
+        listen_(std::move(listen)) {
     start();
   }
   ~DaemonProcess() {
@@ -46,13 +52,14 @@ class DaemonProcess {
                                        "--data",
                                        data_.string(),
                                        "--listen",
-                                       "127.0.0.1:0",
+                                       listen_,
                                        "--workers",
                                        std::to_string(workers_),
                                        "--threads-per-run",
                                        std::to_string(threads_),
                                        "--address-file",
                                        address_file.string()};
+      args.insert(args.end(), extra_.begin(), extra_.end());
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);
@@ -94,6 +101,8 @@ class DaemonProcess {
  private:
   std::filesystem::path data_;
   int workers_, threads_;
+  std::vector<std::string> extra_;
+  std::string listen_;
   pid_t pid_ = -1;
   std::string address_;
 };
