@@ -13,8 +13,6 @@
 namespace debris::server {
 
 namespace {
-constexpr int max_message_bytes = 64 << 20;  // scenarios with inlined rasters
-
 std::string read_pem(const std::filesystem::path& path, const char* option) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream text;
@@ -71,15 +69,16 @@ std::string Daemon::start() {
     spdlog::warn("run {} was running when the daemon stopped: {} ({})", run.id(),
                  v1::RunState_Name(run.state()), run.message());
   manager_ = std::make_unique<RunManager>(*store_, config_.data_dir / "runs", config_.workers,
-                                          config_.threads_per_run);
-  service_ = std::make_unique<SimulationServiceImpl>(*manager_, access_);
+                                          config_.threads_per_run, config_.limits.max_wall_seconds,
+                                          config_.delete_finished_after);
+  service_ = std::make_unique<SimulationServiceImpl>(*manager_, access_, config_.limits);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
   builder.AddListeningPort(config_.listen, server_credentials(config_), &port);
-  builder.SetMaxReceiveMessageSize(max_message_bytes);
+  builder.SetMaxReceiveMessageSize(config_.max_request_bytes);
   builder.RegisterService(service_.get());
   server_ = builder.BuildAndStart();
   if (!server_ || port == 0) throw std::runtime_error("cannot listen on " + config_.listen);

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "access.hpp"
+#include "limits.hpp"
 #include "run_manager.hpp"
 #include "service.hpp"
 #include "store.hpp"
@@ -26,6 +27,9 @@ struct DaemonConfig {
   // present a certificate it signed (mutual TLS). Without TLS the daemon listens on loopback
   // only.
   std::filesystem::path tls_cert, tls_key, tls_client_ca;
+  Limits limits;
+  double delete_finished_after = 0;  // s; 0: finished runs are kept
+  int max_request_bytes = 64 << 20;  // scenarios with inlined rasters
 };
 
 // The credentials of the listening port for `config` (TLS or, on loopback only, plain);

@@ -32,6 +32,24 @@ int main(int argc, char** argv) {
   app.add_option("--tls-key", config.tls_key, "Server private key (PEM) for TLS");
   app.add_option("--tls-client-ca", config.tls_client_ca,
                  "CA (PEM) whose client certificates are required (mutual TLS)");
+  auto& limits = config.limits;
+  const auto limit = [&](const char* name, auto& value, const char* what) {
+    app.add_option(name, value, what)->check(CLI::NonNegativeNumber)->capture_default_str();
+  };
+  limit("--max-points", limits.max_points,
+        "Largest run accepted: fluid particles and boulders, cells or SMPM nodes (0: no limit)");
+  limit("--max-sim-time", limits.max_sim_time, "Largest end_time accepted, s (0: no limit)");
+  limit("--max-output-bytes", limits.max_output_bytes,
+        "Largest estimated result.h5 accepted, bytes (0: no limit)");
+  limit("--max-wall-time", limits.max_wall_seconds,
+        "A run running longer is stopped and FAILED, results kept, s (0: no limit)");
+  limit("--max-runs-per-user", limits.max_active_runs,
+        "Queued and running runs per user (0: no limit)");
+  limit("--delete-finished-after", config.delete_finished_after,
+        "Remove finished runs this long after they finished, s (0: keep them)");
+  app.add_option("--max-request-bytes", config.max_request_bytes, "Largest request accepted")
+      ->check(CLI::Range(1 << 16, 1 << 30))
+      ->capture_default_str();
   std::string address_file;
   app.add_option("--address-file", address_file,
                  "Write the bound address here once listening (default DATA/debrisd.address)");

@@ -3,6 +3,7 @@
 #include <omp.h>
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <chrono>
 #include <fstream>
 #include <random>
@@ -68,17 +69,42 @@ class StoreObserver : public runtime::RunObserver {
 }  // namespace
 
 RunManager::RunManager(Store& store, std::filesystem::path runs_dir, int workers,
-                       int threads_per_run)
+                       int threads_per_run, double max_wall_seconds, double delete_finished_after)
     : store_(store),
       runs_dir_(std::move(runs_dir)),
       worker_count_(workers),
-      threads_per_run_(threads_per_run) {}
+      threads_per_run_(threads_per_run),
+      max_wall_seconds_(max_wall_seconds),
+      delete_finished_after_(delete_finished_after) {}
 
 RunManager::~RunManager() { stop(); }
 
 void RunManager::start() {
   for (int i = 0; i < worker_count_; ++i)
     workers_.emplace_back([this](std::stop_token stop) { worker_loop(stop); });
+  if (delete_finished_after_ > 0)
+    janitor_ = std::jthread([this](std::stop_token stop) { janitor_loop(stop); });
+}
+
+void RunManager::janitor_loop(std::stop_token stop) {
+  std::mutex m;
+  std::condition_variable_any tick;
+  while (!stop.stop_requested()) {
+    const auto cutoff = now_unix_ms() - static_cast<long long>(1000.0 * delete_finished_after_);
+    for (const auto& id : store_.finished_before(cutoff)) {
+      try {
+        remove(id);
+        spdlog::info("run {} removed: finished more than {} s ago", id, delete_finished_after_);
+      } catch (const std::exception& e) {
+        spdlog::warn("run {} not removed: {}", id, e.what());
+      }
+    }
+    // Every minute, or sooner when the age itself is shorter (tests).
+    const auto period = std::chrono::milliseconds(
+        static_cast<long long>(std::min(60.0, std::max(0.2, delete_finished_after_ / 4)) * 1000));
+    std::unique_lock lock(m);
+    tick.wait_for(lock, stop, period, [] { return false; });
+  }
 }
 
 void RunManager::stop() {
@@ -89,6 +115,10 @@ void RunManager::stop() {
   }
   work_.notify_all();
   workers_.clear();  // joins
+  if (janitor_.joinable()) {
+    janitor_.request_stop();
+    janitor_.join();
+  }
 }
 
 v1::Run RunManager::submit(const v1::Scenario& scenario, const std::string& owner) {
@@ -178,7 +208,7 @@ void RunManager::worker_loop(std::stop_token stop) {
       ++version_;
     }
     change_.notify_all();
-    execute(*run, run_stop.get_token());
+    execute(*run, run_stop);
     {
       std::lock_guard lock(mutex_);
       running_.erase(run->id());
@@ -187,7 +217,7 @@ void RunManager::worker_loop(std::stop_token stop) {
   }
 }
 
-void RunManager::execute(const v1::Run& run, std::stop_token stop) {
+void RunManager::execute(const v1::Run& run, std::stop_source stop) {
   const auto dir = run_dir(run.id());
   std::error_code ec;
   std::filesystem::remove(dir / "result.h5", ec);
@@ -197,16 +227,36 @@ void RunManager::execute(const v1::Run& run, std::stop_token stop) {
   const auto start = std::chrono::steady_clock::now();
   v1::RunState state = v1::FAILED;
   std::string message;
+  // The wall-time limit: a watchdog that stops the run once it has run that long.
+  std::atomic<bool> over_time{false};
+  std::jthread watchdog;
+  if (max_wall_seconds_ > 0) {
+    watchdog = std::jthread([&, stop](std::stop_token done) mutable {
+      std::mutex m;
+      std::condition_variable_any never;
+      std::unique_lock lock(m);
+      const auto limit = std::chrono::duration<double>(max_wall_seconds_);
+      never.wait_for(lock, done, std::chrono::duration_cast<std::chrono::milliseconds>(limit),
+                     [] { return false; });
+      if (done.stop_requested()) return;
+      over_time = true;
+      stop.request_stop();
+    });
+  }
   try {
     observer.on_log(runtime::LogLevel::info,
                     "attempt " + std::to_string(run.attempts()) + " started with " +
                         std::to_string(omp_get_max_threads()) + " threads");
-    const auto outcome = runtime::run_scenario(run.scenario(), dir, run.id(), observer, stop);
+    const auto outcome =
+        runtime::run_scenario(run.scenario(), dir, run.id(), observer, stop.get_token());
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (outcome == runtime::RunOutcome::completed) {
       state = v1::SUCCEEDED;
       message = "finished in " + std::to_string(wall) + " s";
+    } else if (over_time) {
+      message = "stopped by the wall-time limit of " + std::to_string(max_wall_seconds_) +
+                " s (--max-wall-time); results so far kept";
     } else {
       std::lock_guard lock(mutex_);
       const bool by_request = cancel_requested_.count(run.id()) > 0;

@@ -17,7 +17,11 @@ namespace debris::server {
 
 class RunManager {
  public:
-  RunManager(Store& store, std::filesystem::path runs_dir, int workers, int threads_per_run);
+  // max_wall_seconds > 0: a run running longer is stopped and FAILED with its results kept;
+  // delete_finished_after > 0: finished runs older than that (s) are removed, checked every
+  // minute.
+  RunManager(Store& store, std::filesystem::path runs_dir, int workers, int threads_per_run,
+             double max_wall_seconds = 0, double delete_finished_after = 0);
   ~RunManager();
   void start();
   // Stops the workers; runs in progress are queued again for the next start.
@@ -41,12 +45,15 @@ class RunManager {
 
  private:
   void worker_loop(std::stop_token stop);
-  void execute(const v1::Run& run, std::stop_token stop);
+  void execute(const v1::Run& run, std::stop_source stop);
+  // Removes the finished runs older than delete_finished_after_, until stopped.
+  void janitor_loop(std::stop_token stop);
 
   Store& store_;
   std::filesystem::path runs_dir_;
   int worker_count_;
   int threads_per_run_;
+  double max_wall_seconds_, delete_finished_after_;
 
   std::mutex mutex_;
   std::condition_variable_any work_;
@@ -56,6 +63,7 @@ class RunManager {
   std::map<std::string, std::stop_source> running_;
   std::set<std::string> cancel_requested_;
   std::vector<std::jthread> workers_;
+  std::jthread janitor_;
 };
 
 }  // namespace debris::server

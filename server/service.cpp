@@ -67,6 +67,17 @@ Status SimulationServiceImpl::SubmitRun(grpc::ServerContext* context,
   return guarded("SubmitRun", access_, context, [&](const Principal& who) {
     const auto errors = scenario_errors(request->scenario());
     if (!errors.empty()) return Status(StatusCode::INVALID_ARGUMENT, describe(errors));
+    // The operator's limits (RESOURCE_EXHAUSTED naming the limit and the value).
+    const auto exceeded = exceeded_limit(limits_, request->scenario());
+    if (!exceeded.empty()) return Status(StatusCode::RESOURCE_EXHAUSTED, "limit " + exceeded);
+    if (limits_.max_active_runs > 0) {
+      const long active = manager_.store().count_active(who.user);
+      if (active >= limits_.max_active_runs)
+        return Status(StatusCode::RESOURCE_EXHAUSTED,
+                      "limit --max-runs-per-user " + std::to_string(limits_.max_active_runs) +
+                          ": " + (who.user.empty() ? "you have " : who.user + " has ") +
+                          std::to_string(active) + " queued or running");
+    }
     *response = manager_.submit(request->scenario(), who.user);
     stamped(*response);
     return Status::OK;

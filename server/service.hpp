@@ -3,14 +3,15 @@
 // authenticated (access.hpp); a user sees only the runs they submitted, an admin all of them.
 #include "access.hpp"
 #include "debris/v1/service.grpc.pb.h"
+#include "limits.hpp"
 #include "run_manager.hpp"
 
 namespace debris::server {
 
 class SimulationServiceImpl final : public v1::SimulationService::Service {
  public:
-  SimulationServiceImpl(RunManager& manager, const AccessControl& access)
-      : manager_(manager), access_(access) {}
+  SimulationServiceImpl(RunManager& manager, const AccessControl& access, const Limits& limits)
+      : manager_(manager), access_(access), limits_(limits) {}
 
   grpc::Status SubmitRun(grpc::ServerContext*, const v1::SubmitRunRequest*, v1::Run*) override;
   grpc::Status ValidateScenario(grpc::ServerContext*, const v1::ValidateScenarioRequest*,
@@ -35,6 +36,7 @@ class SimulationServiceImpl final : public v1::SimulationService::Service {
 
   RunManager& manager_;
   const AccessControl& access_;
+  const Limits& limits_;
 };
 
 }  // namespace debris::server

@@ -307,6 +307,26 @@ bool Store::delete_run(const std::string& id) {
   return deleted;
 }
 
+long Store::count_active(const std::string& owner) {
+  std::lock_guard lock(mutex_);
+  Statement q(db_, "SELECT COUNT(*) FROM runs WHERE owner = ? AND (state = ? OR state = ?)");
+  q.bind(1, owner).bind(2, v1::QUEUED).bind(3, v1::RUNNING);
+  q.step();
+  return static_cast<long>(q.integer(0));
+}
+
+std::vector<std::string> Store::finished_before(long long unix_ms) {
+  std::lock_guard lock(mutex_);
+  Statement q(db_, "SELECT record FROM runs WHERE state = ? OR state = ? OR state = ?");
+  q.bind(1, v1::SUCCEEDED).bind(2, v1::FAILED).bind(3, v1::CANCELLED);
+  std::vector<std::string> ids;
+  while (q.step()) {
+    const auto run = parse_run(q.blob(0));
+    if (run.finished_unix_ms() < unix_ms) ids.push_back(run.id());
+  }
+  return ids;
+}
+
 long Store::count_runs(v1::RunState state) {
   std::lock_guard lock(mutex_);
   Statement q(db_, "SELECT COUNT(*) FROM runs WHERE state = ?");

@@ -39,6 +39,10 @@ class Store {
   std::vector<v1::Run> recover_interrupted(int max_attempts);
   bool delete_run(const std::string& id);
   long count_runs(v1::RunState state);
+  // QUEUED and RUNNING runs of one owner.
+  long count_active(const std::string& owner);
+  // Finished runs (SUCCEEDED, FAILED, CANCELLED) that finished before `unix_ms`.
+  std::vector<std::string> finished_before(long long unix_ms);
 
  private:
   void exec(const char* sql);

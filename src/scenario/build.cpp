@@ -512,6 +512,36 @@ std::vector<FieldError> check_scenario(const v1::Scenario& scenario) {
   return {};
 }
 
+ProblemSize problem_size(const v1::Scenario& scenario) {
+  ProblemSize size;
+  double values = 8;
+  if (scenario.has_particles()) {
+    const auto& m = scenario.particles();
+    size.points = fluid_particle_count(m) + m.boulders_size();
+    for (const auto& set : m.boulder_sets()) size.points += set.count();
+    values = 10;
+  } else {
+    const auto& model = scenario.shallow();
+    if (is_smpm(model)) {
+      const auto& n = model.numerics().smpm();
+      const double order = n.has_order() ? n.order() : 8;
+      size.points =
+          static_cast<double>(n.subdomains_x()) * n.subdomains_y() * (order + 1) * (order + 1);
+    } else {
+      size.points = static_cast<double>(model.grid().cells_x()) * model.grid().cells_y();
+    }
+  }
+  if (scenario.output_times_size() > 0)
+    size.snapshots = scenario.output_times_size();
+  else if (scenario.output_interval() > 0)
+    size.snapshots =
+        static_cast<long>(std::ceil(scenario.end_time() / scenario.output_interval())) + 1;
+  else
+    size.snapshots = 1;
+  size.output_bytes = static_cast<double>(size.snapshots) * size.points * values * 8;
+  return size;
+}
+
 std::unique_ptr<runtime::Simulation> build_simulation(const v1::Scenario& scenario) {
   require_valid(scenario);
   if (scenario.has_particles()) {

@@ -52,6 +52,17 @@ std::vector<FieldError> check_scenario(const v1::Scenario& scenario);
 // Validates, then builds; throws ScenarioError.
 std::unique_ptr<runtime::Simulation> build_simulation(const v1::Scenario& scenario);
 
+// The size of a valid scenario before it runs, for the operator's limits: its points (fluid
+// particles and boulders, finite-volume cells, or SMPM nodes), the number of snapshots and an
+// estimate of result.h5 (snapshots x points x values per point x 8 bytes; 10 values per
+// particle, 8 per cell or node).
+struct ProblemSize {
+  double points = 0;
+  long snapshots = 0;
+  double output_bytes = 0;
+};
+ProblemSize problem_size(const v1::Scenario& scenario);
+
 // "shallow/finite_volume 432 x 72 cells" or "particles/sph ~6400 fluid particles, dx = ..."
 // without building the state.
 std::string describe_scenario(const v1::Scenario& scenario);
