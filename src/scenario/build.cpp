@@ -134,7 +134,8 @@ sph::Box box_of(const v1::Box& b) { return {vec3(b.lower()), vec3(b.upper())}; }
 
 // Lattice points at (i + 1/2) dx along a length (as sph::fill_block counts them).
 long lattice_points(double length, double dx) {
-  return std::max(0L, static_cast<long>(std::floor(length / dx + 1e-9)));
+  const double n = std::floor(length / dx + 1e-9);
+  return n > 0 ? static_cast<long>(std::min(n, 1e15)) : 0;  // bounded, for any dx > 0
 }
 
 }  // namespace

@@ -431,8 +431,11 @@ void check_boulders(Checker& c, const v1::ParticlesModel& m, const sph::Config& 
 void check_particles(Checker& c, const v1::ParticlesModel& m) {
   const sph::Config config = particles_config(m);
   const double dx = m.spacing();
-  const bool dx_ok = std::isfinite(dx) && dx > 0;
-  if (!dx_ok) c.fail("particles.spacing", "is required: a positive number (m), got " + number(dx));
+  // Below a micrometre no debris flow is resolved, and ratios such as length / dx overflow.
+  const bool dx_ok = std::isfinite(dx) && dx >= 1e-6;
+  if (!dx_ok)
+    c.fail("particles.spacing", "is required: a positive number of at least 1e-6 (m), got " +
+                                    number(dx));
   const bool domain_ok = check_box(c, "particles.domain", m.domain(), m.has_domain());
   if (m.has_gravity()) finite_vector(c, "particles.gravity", m.gravity());
   check_sph_numerics(c, m.numerics());
@@ -489,7 +492,10 @@ void check_particles(Checker& c, const v1::ParticlesModel& m) {
                    " m) so that the lattice continues across the periodic boundary, got " +
                    number(cells) + " dx");
       if (!periodic_length_fits(length, support)) {
-        long k = static_cast<long>(std::ceil(length / dx));
+        // The shortest whole number of spacings that fits (bounded: a denormal spacing gives
+        // an infinite ratio, whose conversion to long is undefined).
+        const double first = std::ceil(length / dx);
+        long k = first < 100000 ? static_cast<long>(first) : 100000;
         while (k < 100000 && !periodic_length_fits(k * dx, support)) ++k;
         c.fail("particles.periodic_" + axis,
                "the domain length along " + axis + " (" + number(length) +

@@ -145,6 +145,18 @@ TEST(ScenarioParticles, PlaneAndTerrainWallsBuildMarkers) {
   for (std::size_t k = 0; k < m.size(); ++k) EXPECT_TRUE(m.x[k] < 0 || m.z[k] < 0);
 }
 
+// Found by the fuzzer (tests/service/test_fuzz.cpp): a denormal spacing along a periodic axis
+// made validation loop for ever (an infinite ratio converted to long). It is an error, at once.
+TEST(ScenarioParticles, DenormalSpacingIsAnErrorNotAHang) {
+  auto s = tank();
+  s.mutable_particles()->set_spacing(1e-320);
+  s.mutable_particles()->set_periodic_y(true);
+  const auto errors = all_errors(s);
+  EXPECT_NE(errors.find("particles.spacing: is required: a positive number of at least 1e-6"),
+            std::string::npos)
+      << errors;
+}
+
 // A plane with COUPLING_PLATE bounds the fluid as a DEM plate (physics/sph-dem.md section 10.3):
 // no markers, a plate with a unit normal, and its load is that wall's gauge.
 TEST(ScenarioParticles, PlateWallBuildsAPlateAndNoMarkers) {
