@@ -83,6 +83,14 @@ std::string Daemon::start() {
   server_ = builder.BuildAndStart();
   if (!server_ || port == 0) throw std::runtime_error("cannot listen on " + config_.listen);
   manager_->start();
+  if (!config_.metrics_listen.empty()) {
+    metrics_ = std::make_unique<MetricsServer>(
+        config_.metrics_listen, [this] { return prometheus_text(*store_, manager_->metrics()); });
+    const auto file = config_.data_dir / "debrisd.metrics.address";
+    std::ofstream(file.string() + ".tmp") << metrics_->address() << '\n';
+    std::filesystem::rename(file.string() + ".tmp", file);
+    spdlog::info("metrics on http://{}/metrics", metrics_->address());
+  }
   const auto host = config_.listen.substr(0, config_.listen.rfind(':'));
   return host + ":" + std::to_string(port);
 }
@@ -96,6 +104,7 @@ void Daemon::shutdown() {
   spdlog::info("shutting down");
   // Workers first: running runs are queued again; then the open streams see the final events.
   manager_->stop();
+  metrics_.reset();
   server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
 }
 

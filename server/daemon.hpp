@@ -9,6 +9,7 @@
 
 #include "access.hpp"
 #include "limits.hpp"
+#include "metrics.hpp"
 #include "run_manager.hpp"
 #include "service.hpp"
 #include "store.hpp"
@@ -30,6 +31,9 @@ struct DaemonConfig {
   Limits limits;
   double delete_finished_after = 0;  // s; 0: finished runs are kept
   int max_request_bytes = 64 << 20;  // scenarios with inlined rasters
+  // The Prometheus endpoint (metrics.hpp), IPV4:PORT; empty: none. Its bound address is
+  // written to DATA/debrisd.metrics.address.
+  std::string metrics_listen;
 };
 
 // The credentials of the listening port for `config` (TLS or, on loopback only, plain);
@@ -53,6 +57,7 @@ class Daemon {
   std::unique_ptr<RunManager> manager_;
   std::unique_ptr<SimulationServiceImpl> service_;
   std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<MetricsServer> metrics_;
   std::atomic<bool> stopped_{false};
 };
 

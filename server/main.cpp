@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "daemon.hpp"
+#include "logging.hpp"
 
 int main(int argc, char** argv) {
   debris::server::DaemonConfig config;
@@ -50,10 +51,19 @@ int main(int argc, char** argv) {
   app.add_option("--max-request-bytes", config.max_request_bytes, "Largest request accepted")
       ->check(CLI::Range(1 << 16, 1 << 30))
       ->capture_default_str();
+  app.add_option("--metrics-listen", config.metrics_listen,
+                 "Serve Prometheus metrics over HTTP at IPV4:PORT/metrics (default: off)");
+  std::string log_format = "text";
+  app.add_option("--log-format", log_format,
+                 "Log lines: text, or json (one object per line with time, level, run, message)")
+      ->check(CLI::IsMember({"text", "json"}))
+      ->capture_default_str();
   std::string address_file;
   app.add_option("--address-file", address_file,
                  "Write the bound address here once listening (default DATA/debrisd.address)");
   CLI11_PARSE(app, argc, argv);
+  debris::server::configure_logging(log_format == "json" ? debris::server::LogFormat::json
+                                                         : debris::server::LogFormat::text);
 
   // SIGTERM and SIGINT are taken by a thread of their own, which stops the daemon cleanly.
   sigset_t signals;

@@ -30,7 +30,10 @@ std::string new_run_id() {
 class StoreObserver : public runtime::RunObserver {
  public:
   StoreObserver(RunManager& manager, std::string id, const std::filesystem::path& log)
-      : manager_(manager), id_(std::move(id)), log_(log, std::ios::app) {}
+      : manager_(manager),
+        id_(std::move(id)),
+        result_(log.parent_path() / "result.h5"),
+        log_(log, std::ios::app) {}
 
   void on_progress(const runtime::ProgressReport& p) override {
     v1::RunEvent event;
@@ -43,6 +46,13 @@ class StoreObserver : public runtime::RunObserver {
     snap->set_index(s.index);
     snap->set_sim_time(s.sim_time);
     for (const auto& f : s.fields) snap->add_fields(f);
+    // The result file's growth since the last snapshot (the metrics' bytes written).
+    std::error_code ec;
+    const auto size = static_cast<long long>(std::filesystem::file_size(result_, ec));
+    if (!ec) {
+      manager_.metrics().add_bytes_written(size - result_bytes_);
+      result_bytes_ = size;
+    }
     publish(std::move(event));
   }
   void on_log(runtime::LogLevel level, const std::string& text) override {
@@ -63,6 +73,8 @@ class StoreObserver : public runtime::RunObserver {
   }
   RunManager& manager_;
   std::string id_;
+  std::filesystem::path result_;
+  long long result_bytes_ = 0;
   std::ofstream log_;
 };
 
@@ -270,6 +282,9 @@ void RunManager::execute(const v1::Run& run, std::stop_source stop) {
     message = e.what();
   }
   if (state == v1::FAILED) observer.on_log(runtime::LogLevel::error, message);
+  if (state != v1::QUEUED)
+    metrics_.run_finished(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   store_.set_state(run.id(), state, message);
   spdlog::info("run {} {}: {}", run.id(), v1::RunState_Name(state), message);
   notify_change();

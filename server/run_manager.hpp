@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "metrics.hpp"
 #include "store.hpp"
 
 namespace debris::server {
@@ -42,6 +43,7 @@ class RunManager {
 
   std::filesystem::path run_dir(const std::string& id) const { return runs_dir_ / id; }
   Store& store() { return store_; }
+  RunMetrics& metrics() { return metrics_; }
 
  private:
   void worker_loop(std::stop_token stop);
@@ -50,6 +52,7 @@ class RunManager {
   void janitor_loop(std::stop_token stop);
 
   Store& store_;
+  RunMetrics metrics_;
   std::filesystem::path runs_dir_;
   int worker_count_;
   int threads_per_run_;
