@@ -1,7 +1,10 @@
 #include "client.hpp"
 
+#include <grpcpp/generic/generic_stub.h>
+
 #include <chrono>
 #include <fstream>
+#include <future>
 
 namespace debris::client {
 
@@ -29,7 +32,8 @@ Client::Client(const std::string& address, Connection connection)
     tls.pem_private_key = connection.client_key_pem;
     credentials = grpc::SslCredentials(tls);
   }
-  stub_ = v1::SimulationService::NewStub(grpc::CreateCustomChannel(address, credentials, args));
+  channel_ = grpc::CreateCustomChannel(address, credentials, args);
+  stub_ = v1::SimulationService::NewStub(channel_);
 }
 
 std::unique_ptr<grpc::ClientContext> Client::context(bool unary) const {
@@ -168,6 +172,24 @@ long Client::download_result(const std::string& id, const std::filesystem::path&
   }
   std::filesystem::rename(tmp, path);
   return written;
+}
+
+bool Client::serving() {
+  grpc::GenericStub stub(channel_);
+  // grpc.health.v1.HealthCheckRequest{service: ""} is the empty message.
+  grpc::Slice empty("");
+  grpc::ByteBuffer request(&empty, 1), response;
+  const auto context = this->context();
+  std::promise<grpc::Status> done;
+  stub.UnaryCall(context.get(), "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request,
+                 &response, [&](grpc::Status s) { done.set_value(s); });
+  check(done.get_future().get());
+  std::vector<grpc::Slice> slices;
+  if (!response.Dump(&slices).ok()) return false;
+  std::string bytes;
+  for (const auto& s : slices) bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
+  // HealthCheckResponse{status: SERVING (1)}: field 1, varint, value 1.
+  return bytes == std::string("\x08\x01", 2);
 }
 
 }  // namespace debris::client

@@ -62,11 +62,15 @@ class Client {
                          int chunk_values = 0);
   // Writes result.h5 to path (through a temporary file); returns the number of bytes.
   long download_result(const std::string& id, const std::filesystem::path& path);
+  // The standard gRPC health service's answer for the whole server: SERVING or not (no token
+  // needed); throws ClientError when the daemon cannot be reached.
+  bool serving();
 
  private:
   // A context for one call: the token's metadata and, for unary calls, the deadline.
   std::unique_ptr<grpc::ClientContext> context(bool unary = true) const;
 
+  std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::SimulationService::Stub> stub_;
   std::string token_;
 };

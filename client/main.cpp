@@ -306,6 +306,7 @@ int main(int argc, char** argv) {
   fetch_cmd->add_option("--fields", fields, "Fields of the snapshot (default all)")->delimiter(',');
   bool gauges = false;
   fetch_cmd->add_flag("--gauges", gauges, "The gauges (time series) as CSV instead of the file");
+  app.add_subcommand("health", "Exit 0 if the daemon answers SERVING (its health service)");
   auto* run = app.add_subcommand("run", "Run a scenario in this process (no daemon)");
   run->add_option("FILE", file)->required();
   run->add_option("-o,--output", out, "Output directory")->required();
@@ -323,6 +324,11 @@ int main(int argc, char** argv) {
     if (!client_cert.empty()) connection.client_cert_pem = read_text(client_cert, "--client-cert");
     if (!client_key.empty()) connection.client_key_pem = read_text(client_key, "--client-key");
     client::Client c(o.server, connection);
+    if (app.got_subcommand("health")) {
+      const bool up = c.serving();
+      std::cout << (up ? "SERVING" : "NOT_SERVING") << std::endl;
+      return up ? ok : error;
+    }
     if (*submit) {
       const auto scenario = scenario::load_scenario_file(file);
       const auto submitted = c.submit(scenario);

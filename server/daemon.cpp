@@ -78,10 +78,19 @@ std::string Daemon::start() {
   grpc::ServerBuilder builder;
   int port = 0;
   builder.AddListeningPort(config_.listen, server_credentials(config_), &port);
+  int local_port = 0;
+  if (!config_.local_listen.empty()) {
+    if (!is_loopback(config_.local_listen))
+      throw std::invalid_argument("--local-listen " + config_.local_listen +
+                                  ": must be a loopback address (it is plain)");
+    builder.AddListeningPort(config_.local_listen, grpc::InsecureServerCredentials(), &local_port);
+  }
   builder.SetMaxReceiveMessageSize(config_.max_request_bytes);
   builder.RegisterService(service_.get());
   server_ = builder.BuildAndStart();
   if (!server_ || port == 0) throw std::runtime_error("cannot listen on " + config_.listen);
+  if (!config_.local_listen.empty() && local_port == 0)
+    throw std::runtime_error("cannot listen on " + config_.local_listen);
   manager_->start();
   if (!config_.metrics_listen.empty()) {
     metrics_ = std::make_unique<MetricsServer>(

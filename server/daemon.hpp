@@ -19,6 +19,9 @@ namespace debris::server {
 struct DaemonConfig {
   std::filesystem::path data_dir = "debris-data";
   std::string listen = "127.0.0.1:50051";
+  // A second, plain port on loopback for tools on the same machine (a container's health
+  // check, beside a TLS --listen); empty: none.
+  std::string local_listen;
   int workers = 1;
   int threads_per_run = 0;  // 0: the machine's cores divided among the workers
   int max_attempts = 3;     // starts of one run before a crash marks it FAILED

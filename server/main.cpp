@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--listen", config.listen, "Address to listen on (port 0: any free port)")
       ->capture_default_str();
+  app.add_option("--local-listen", config.local_listen,
+                 "Also a plain loopback port, for local tools beside a TLS --listen");
   app.add_option("--workers", config.workers, "Runs executed at once")
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();

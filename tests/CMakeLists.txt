@@ -30,3 +30,7 @@ add_dependencies(service_tests debrisd debris_cli)
 
 file(GLOB LONG_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/validation/long/*.cpp)
 debris_test(long_validation_tests SOURCES ${LONG_TESTS} LABELS long)
+
+# deploy/: the container image's runtime packages and command line, on this machine.
+add_test(NAME Deploy.CheckImage COMMAND ${CMAKE_SOURCE_DIR}/deploy/check_image.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(Deploy.CheckImage PROPERTIES LABELS deploy TIMEOUT 120)
