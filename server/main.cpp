@@ -74,6 +74,8 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
+  // A file over the size limit (RLIMIT_FSIZE) is a failed write, not the daemon's death.
+  std::signal(SIGXFSZ, SIG_IGN);
 
   try {
     debris::server::Daemon daemon(config);

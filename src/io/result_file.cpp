@@ -20,12 +20,37 @@ std::mutex& hdf5_mutex() {
 
 namespace {
 
+// The deepest entry of HDF5's error stack: the cause, e.g. the file driver's "file write
+// failed: ... errno = 28, error message = 'No space left on device'".
+std::string hdf5_cause() {
+  std::string cause;
+  H5Ewalk2(
+      H5E_DEFAULT, H5E_WALK_DOWNWARD,
+      [](unsigned, const H5E_error2_t* e, void* out) -> herr_t {
+        if (e->desc) *static_cast<std::string*>(out) = e->desc;
+        return 0;
+      },
+      &cause);
+  // The driver's message carries the system's reason: keep that.
+  const auto at = cause.find("error message = '");
+  if (at != std::string::npos) {
+    const auto start = at + 17, end = cause.find('\'', start);
+    return cause.substr(start, end - start) + " (the disk may be full or the file unwritable)";
+  }
+  return cause.substr(0, cause.find('\n'));
+}
+
+[[noreturn]] void fail(const std::string& what) {
+  const std::string cause = hdf5_cause();
+  throw std::runtime_error("HDF5: " + what + " failed" + (cause.empty() ? "" : ": " + cause));
+}
+
 void check(herr_t status, const char* what) {
-  if (status < 0) throw std::runtime_error(std::string("HDF5: ") + what + " failed");
+  if (status < 0) fail(what);
 }
 
 hid_t check_id(hid_t id, const std::string& what) {
-  if (id < 0) throw std::runtime_error("HDF5: " + what + " failed");
+  if (id < 0) fail(what);
   return id;
 }
 

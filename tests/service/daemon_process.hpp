@@ -1,6 +1,7 @@
 #pragma once
 // A real debrisd in a child process on an ephemeral loopback port, for the service tests.
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -27,12 +28,14 @@ class DaemonProcess {
  public:
   // `extra`: more options for debrisd (--tokens, --tls-cert, ...); `listen` its address.
   DaemonProcess(const std::filesystem::path& data, int workers = 1, int threads = 1,
-                std::vector<std::string> extra = {}, std::string listen = "127.0.0.1:0")
+                std::vector<std::string> extra = {}, std::string listen = "127.0.0.1:0",
+                long file_size_limit = 0)
       : data_(data),
         workers_(workers),
         threads_(threads),
         extra_(std::move(extra)),
-        listen_(std::move(listen)) {
+        listen_(std::move(listen)),
+        file_size_limit_(file_size_limit) {
     start();
   }
   ~DaemonProcess() {
@@ -48,6 +51,12 @@ class DaemonProcess {
       const std::string log = (data_ / "debrisd.log").string();
       freopen(log.c_str(), "a", stderr);
       freopen(log.c_str(), "a", stdout);
+      if (file_size_limit_ > 0) {
+        // No file may grow beyond this (a full disk for the run's results: writes fail).
+        const rlimit limit{static_cast<rlim_t>(file_size_limit_),
+                           static_cast<rlim_t>(file_size_limit_)};
+        setrlimit(RLIMIT_FSIZE, &limit);
+      }
       std::vector<std::string> args = {DEBRISD_PATH,
                                        "--data",
                                        data_.string(),
@@ -97,12 +106,21 @@ class DaemonProcess {
   }
   bool alive() const { return pid_ > 0 && ::kill(pid_, 0) == 0; }
   const std::string& address() const { return address_; }
+  pid_t pid() const { return pid_; }
+  // Resident memory of the daemon (kB), from /proc.
+  long resident_kb() const {
+    std::ifstream status("/proc/" + std::to_string(pid_) + "/status");
+    for (std::string line; std::getline(status, line);)
+      if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+    return -1;
+  }
 
  private:
   std::filesystem::path data_;
   int workers_, threads_;
   std::vector<std::string> extra_;
   std::string listen_;
+  long file_size_limit_ = 0;
   pid_t pid_ = -1;
   std::string address_;
 };
