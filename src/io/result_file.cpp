@@ -100,7 +100,10 @@ void write_dataset(hid_t parent, const std::string& name, const std::vector<hsiz
                    const double* data) {
   Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose,
                "dataspace " + name);
-  Handle set(H5Dcreate2(parent, name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT,
+  // A name with a path ("boulders/radius") creates its groups.
+  Handle links(H5Pcreate(H5P_LINK_CREATE), H5Pclose, "link properties");
+  check(H5Pset_create_intermediate_group(links, 1), "intermediate groups");
+  Handle set(H5Dcreate2(parent, name.c_str(), H5T_IEEE_F64LE, space, links, H5P_DEFAULT,
                         H5P_DEFAULT),
              H5Dclose, "create " + name);
   check(H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name.c_str());
@@ -493,6 +496,21 @@ std::vector<SnapshotInfo> list_snapshots(const std::filesystem::path& path) {
                       {}};
     std::stringstream names(read_string_attribute(snap, "fields"));
     for (std::string field; std::getline(names, field, ',');) info.fields.push_back(field);
+    // The rigid bodies written with the snapshot, as fields "boulders/<name>".
+    if (H5Lexists(snap, "boulders", H5P_DEFAULT) > 0) {
+      Handle bodies(H5Gopen2(snap, "boulders", H5P_DEFAULT), H5Gclose, name + "/boulders");
+      H5G_info_t bodies_info;
+      check(H5Gget_info(bodies, &bodies_info), "group info");
+      for (hsize_t k = 0; k < bodies_info.nlinks; ++k) {
+        char link[256];
+        if (H5Lget_name_by_idx(bodies, ".", H5_INDEX_CRT_ORDER, H5_ITER_INC, k, link, sizeof link,
+                               H5P_DEFAULT) < 0 &&
+            H5Lget_name_by_idx(bodies, ".", H5_INDEX_NAME, H5_ITER_INC, k, link, sizeof link,
+                               H5P_DEFAULT) < 0)
+          continue;
+        info.fields.push_back(std::string("boulders/") + link);
+      }
+    }
     result.push_back(std::move(info));
   }
   return result;

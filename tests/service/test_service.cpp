@@ -1,7 +1,9 @@
 // The service end to end: a real debrisd, the client library the CLI uses, loopback.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <fstream>
@@ -354,5 +356,49 @@ TEST(Service, ParticlesRunThroughTheDaemon) {
   const auto points = io::read_field(file, snapshots.back().index, "points", shape);
   EXPECT_EQ(shape, (std::vector<long>{400, 3}));
   for (double v : points.values) EXPECT_TRUE(std::isfinite(v));
+  std::filesystem::remove_all(dir);
+}
+
+// The boulders of a snapshot come through ReadSnapshot as fields "boulders/<name>", and
+// `debris fetch --snapshot` writes them (issue 5).
+TEST(Service, BouldersThroughReadSnapshotAndFetch) {
+  const auto dir = test_support::fresh_dir("service_boulders");
+  test_support::DaemonProcess daemon(dir / "data");
+  client::Client c(daemon.address());
+  auto s = scenario::load_scenario_file(std::filesystem::path(DEBRIS_SOURCE_DIR) /
+                                        "examples/dam_break_boulders.json");
+  s.set_end_time(0.002);
+  s.set_output_interval(0.002);
+  const auto run = c.submit(s);
+  const auto final = wait_final(c, run.id());
+  ASSERT_EQ(final.state(), v1::SUCCEEDED) << final.message();
+  const auto all = c.read_snapshot(run.id(), -1, {});
+  std::vector<std::string> names;
+  for (const auto& f : all.fields) names.push_back(f.name);
+  for (const char* name : {"boulders/points", "boulders/radius", "boulders/velocity",
+                           "boulders/orientation", "boulders/sph_force"})
+    EXPECT_NE(std::find(names.begin(), names.end(), name), names.end()) << name;
+  const auto radius = c.read_snapshot(run.id(), -1, {"boulders/radius"});
+  ASSERT_EQ(radius.fields.size(), 1u);
+  const long boulders = radius.shapes[0][0];
+  EXPECT_GT(boulders, 0);
+  for (double r : radius.fields[0].values) EXPECT_GT(r, 0);
+  // The CLI writes the snapshot, boulders included.
+  const auto out = dir / "snap.h5";
+  const std::string command = std::string(DEBRIS_CLI_PATH) + " --server " + daemon.address() +
+                              " fetch " + run.id() + " --snapshot -1 -o " + out.string() + " > " +
+                              (dir / "cli.out").string() + " 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  const hid_t file = H5Fopen(out.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const hid_t set = H5Dopen2(file, "boulders/radius", H5P_DEFAULT);
+  ASSERT_GE(set, 0);
+  const hid_t space = H5Dget_space(set);
+  hsize_t dims[1] = {0};
+  EXPECT_EQ(H5Sget_simple_extent_dims(space, dims, nullptr), 1);
+  EXPECT_EQ(static_cast<long>(dims[0]), boulders);
+  H5Sclose(space);
+  H5Dclose(set);
+  H5Fclose(file);
   std::filesystem::remove_all(dir);
 }

@@ -39,6 +39,7 @@ struct SnapshotInfo {
   int index = 0;
   double time = 0.0;
   long step = 0;
+  // The snapshot's fields, then its rigid bodies' as "boulders/<name>" (points, radius, ...).
   std::vector<std::string> fields;
 };
 
