@@ -10,31 +10,14 @@
 #include "client.hpp"
 #include "daemon_process.hpp"
 #include "debris/scenario/load.hpp"
+#include "service_helpers.hpp"
 
 using namespace debris;
 using namespace std::chrono_literals;
 
 namespace {
 
-v1::Scenario small() {
-  auto s = scenario::load_scenario_file(std::filesystem::path(DEBRIS_SOURCE_DIR) /
-                                        "examples/flume.json");
-  s.set_end_time(0.3);
-  s.clear_output_times();
-  s.set_output_interval(0.1);
-  s.mutable_shallow()->mutable_grid()->set_cells_x(108);
-  s.mutable_shallow()->mutable_grid()->set_cells_y(4);
-  return s;
-}
-
-grpc::StatusCode code_of(const std::function<void()>& call) {
-  try {
-    call();
-  } catch (const client::ClientError& e) {
-    return e.code();
-  }
-  return grpc::StatusCode::OK;
-}
+v1::Scenario small() { return test_support::flume(108, 4, 0.3, 3); }
 
 std::string message_of(const std::function<void()>& call) {
   try {
@@ -43,13 +26,6 @@ std::string message_of(const std::function<void()>& call) {
     return e.what();
   }
   return "";
-}
-
-std::string read(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 client::Connection with_token(const std::string& token) {
@@ -95,10 +71,13 @@ TEST(Access, UsersSeeOnlyTheirOwnRunsAndTheAdminSeesAll) {
       root(daemon.address(), with_token("root-secret"));
   // No token or a wrong one: UNAUTHENTICATED for everything.
   for (auto* c : {&anonymous, &forger}) {
-    EXPECT_EQ(code_of([&] { c->submit(small()); }), grpc::StatusCode::UNAUTHENTICATED);
-    EXPECT_EQ(code_of([&] { c->validate(small()); }), grpc::StatusCode::UNAUTHENTICATED);
-    EXPECT_EQ(code_of([&] { c->list(); }), grpc::StatusCode::UNAUTHENTICATED);
-    EXPECT_EQ(code_of([&] { c->get("anything"); }), grpc::StatusCode::UNAUTHENTICATED);
+    EXPECT_EQ(test_support::code_of([&] { c->submit(small()); }),
+              grpc::StatusCode::UNAUTHENTICATED);
+    EXPECT_EQ(test_support::code_of([&] { c->validate(small()); }),
+              grpc::StatusCode::UNAUTHENTICATED);
+    EXPECT_EQ(test_support::code_of([&] { c->list(); }), grpc::StatusCode::UNAUTHENTICATED);
+    EXPECT_EQ(test_support::code_of([&] { c->get("anything"); }),
+              grpc::StatusCode::UNAUTHENTICATED);
   }
   const auto run = alice.submit(small());
   EXPECT_EQ(run.owner(), "alice");
@@ -107,7 +86,7 @@ TEST(Access, UsersSeeOnlyTheirOwnRunsAndTheAdminSeesAll) {
   // that does not exist, so that he learns nothing about it.
   const auto id = run.id();
   const auto not_found = [&](const std::function<void()>& call) {
-    EXPECT_EQ(code_of(call), grpc::StatusCode::NOT_FOUND);
+    EXPECT_EQ(test_support::code_of(call), grpc::StatusCode::NOT_FOUND);
     EXPECT_EQ(message_of(call), "no run '" + id + "'");
   };
   not_found([&] { bob.get(id); });
@@ -127,19 +106,20 @@ TEST(Access, UsersSeeOnlyTheirOwnRunsAndTheAdminSeesAll) {
   EXPECT_EQ(root.list().size(), 2u);
   EXPECT_EQ(alice.list().size(), 1u);
   bob.watch(bobs.id(), 0, [](const v1::RunEvent&) { return true; });
-  EXPECT_EQ(code_of([&] { alice.remove(bobs.id()); }), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(test_support::code_of([&] { alice.remove(bobs.id()); }), grpc::StatusCode::NOT_FOUND);
   root.remove(bobs.id());
   alice.remove(id);
   EXPECT_TRUE(root.list().empty());
 
   // The CLI takes the token from DEBRIS_TOKEN or a file, never from its command line.
   const std::string server = "--server " + daemon.address() + " list";
-  EXPECT_EQ(run_cli("", server, dir), 7) << read(dir / "cli.out");
-  EXPECT_NE(read(dir / "cli.out").find("token"), std::string::npos);
-  EXPECT_EQ(run_cli("DEBRIS_TOKEN=bob-secret", server, dir), 0) << read(dir / "cli.out");
+  EXPECT_EQ(run_cli("", server, dir), 7) << test_support::read_text(dir / "cli.out");
+  EXPECT_NE(test_support::read_text(dir / "cli.out").find("token"), std::string::npos);
+  EXPECT_EQ(run_cli("DEBRIS_TOKEN=bob-secret", server, dir), 0)
+      << test_support::read_text(dir / "cli.out");
   std::ofstream(dir / "token") << "root-secret\n";
   EXPECT_EQ(run_cli("", "--token-file " + (dir / "token").string() + " " + server, dir), 0)
-      << read(dir / "cli.out");
+      << test_support::read_text(dir / "cli.out");
   EXPECT_EQ(run_cli("DEBRIS_TOKEN_FILE=" + (dir / "nothing").string(), server, dir), 2);
   EXPECT_TRUE(daemon.alive());
   std::filesystem::remove_all(dir);
@@ -152,7 +132,7 @@ TEST(Access, AMalformedTokensFileStopsTheDaemonNamingTheLine) {
   EXPECT_THROW(
       test_support::DaemonProcess(dir / "data", 1, 1, {"--tokens", (dir / "tokens").string()}),
       std::runtime_error);
-  const auto log = read(dir / "data" / "debrisd.log");
+  const auto log = test_support::read_text(dir / "data" / "debrisd.log");
   EXPECT_NE(log.find("line 2: the hash must be 64 lowercase hex digits"), std::string::npos) << log;
   std::filesystem::remove_all(dir);
 }
@@ -161,7 +141,7 @@ TEST(Access, WithoutTlsOnlyLoopback) {
   const auto dir = test_support::fresh_dir("access_loopback");
   EXPECT_THROW(test_support::DaemonProcess(dir / "data", 1, 1, {}, "0.0.0.0:0"),
                std::runtime_error);
-  const auto log = read(dir / "data" / "debrisd.log");
+  const auto log = test_support::read_text(dir / "data" / "debrisd.log");
   EXPECT_NE(log.find("a non-loopback address needs TLS"), std::string::npos) << log;
   std::filesystem::remove_all(dir);
 }
@@ -173,14 +153,14 @@ void make_certificate(const std::filesystem::path& dir, const std::string& name)
       "subjectAltName=IP:127.0.0.1,DNS:localhost -keyout " + (dir / (name + ".key")).string() +
       " -out " + (dir / (name + ".pem")).string() + " > " + (dir / "openssl.log").string() +
       " 2>&1";
-  ASSERT_EQ(std::system(command.c_str()), 0) << read(dir / "openssl.log");
+  ASSERT_EQ(std::system(command.c_str()), 0) << test_support::read_text(dir / "openssl.log");
 }
 
 TEST(Access, TlsAndMutualTls) {
   const auto dir = test_support::fresh_dir("access_tls");
   make_certificate(dir, "server");
   make_certificate(dir, "client");
-  const auto server_pem = read(dir / "server.pem");
+  const auto server_pem = test_support::read_text(dir / "server.pem");
   {
     test_support::DaemonProcess daemon(
         dir / "data", 1, 1,
@@ -188,23 +168,24 @@ TEST(Access, TlsAndMutualTls) {
     client::Client secure(daemon.address(), {"", server_pem, "", ""});
     EXPECT_TRUE(secure.list().empty());
     client::Client plain(daemon.address());
-    EXPECT_EQ(code_of([&] { plain.list(); }), grpc::StatusCode::UNAVAILABLE);
+    EXPECT_EQ(test_support::code_of([&] { plain.list(); }), grpc::StatusCode::UNAVAILABLE);
     // The CLI with the CA certificate.
     EXPECT_EQ(run_cli("DEBRIS_CA_CERT=" + (dir / "server.pem").string(),
                       "--server " + daemon.address() + " list", dir),
               0)
-        << read(dir / "cli.out");
+        << test_support::read_text(dir / "cli.out");
   }
   // Mutual TLS: the client must present a certificate the client CA signed.
   test_support::DaemonProcess daemon(
       dir / "data2", 1, 1,
       {"--tls-cert", (dir / "server.pem").string(), "--tls-key", (dir / "server.key").string(),
        "--tls-client-ca", (dir / "client.pem").string()});
-  client::Client with_certificate(
-      daemon.address(), {"", server_pem, read(dir / "client.pem"), read(dir / "client.key")});
+  client::Client with_certificate(daemon.address(),
+                                  {"", server_pem, test_support::read_text(dir / "client.pem"),
+                                   test_support::read_text(dir / "client.key")});
   EXPECT_TRUE(with_certificate.list().empty());
   client::Client without(daemon.address(), {"", server_pem, "", ""});
-  EXPECT_NE(code_of([&] { without.list(); }), grpc::StatusCode::OK);
+  EXPECT_NE(test_support::code_of([&] { without.list(); }), grpc::StatusCode::OK);
   EXPECT_TRUE(daemon.alive());
   std::filesystem::remove_all(dir);
 }

@@ -9,22 +9,12 @@
 #include "client.hpp"
 #include "daemon_process.hpp"
 #include "debris/scenario/load.hpp"
+#include "service_helpers.hpp"
 
 using namespace debris;
 using namespace std::chrono_literals;
 
 namespace {
-
-v1::Scenario flume(int cells_x, int cells_y, double end_time) {
-  auto s = scenario::load_scenario_file(std::filesystem::path(DEBRIS_SOURCE_DIR) /
-                                        "examples/flume.json");
-  s.set_end_time(end_time);
-  s.clear_output_times();
-  s.set_output_interval(end_time / 10);
-  s.mutable_shallow()->mutable_grid()->set_cells_x(cells_x);
-  s.mutable_shallow()->mutable_grid()->set_cells_y(cells_y);
-  return s;
-}
 
 // 25 watchers (each follows every run from the start) and 25 pollers (get and list until all
 // runs are final); returns the number of failures seen.
@@ -73,7 +63,7 @@ TEST(ManyClients, FiftyWatchersAndPollersLoseNothingAndLeaveNoMemory) {
   test_support::DaemonProcess daemon(dir / "data", 2, 1);
   client::Client c(daemon.address());
   std::vector<std::string> ids;
-  for (int k = 0; k < 3; ++k) ids.push_back(c.submit(flume(216, 36, 1.0)).id());
+  for (int k = 0; k < 3; ++k) ids.push_back(c.submit(test_support::flume(216, 36, 1.0, 10)).id());
   // The first wave joins while the runs proceed.
   EXPECT_EQ(wave(daemon.address(), ids), 0);
   const long before = daemon.resident_kb();
@@ -96,13 +86,13 @@ TEST(DiskFull, ARunThatCannotWriteFailsAndTheDaemonServesOn) {
   const auto dir = test_support::fresh_dir("disk_full");
   test_support::DaemonProcess daemon(dir / "data", 1, 1, {}, "127.0.0.1:0", 1 << 20);
   client::Client c(daemon.address());
-  const auto big = c.submit(flume(432, 72, 0.5));  // 11 snapshots of 31,104 cells
+  const auto big = c.submit(test_support::flume(432, 72, 0.5));  // 11 snapshots of 31,104 cells
   c.watch(big.id(), 0, [](const v1::RunEvent&) { return true; });
   const auto failed = c.get(big.id());
   EXPECT_EQ(failed.state(), v1::FAILED);
   std::printf("run on a full disk: %s\n", failed.message().c_str());
   EXPECT_NE(failed.message().find("File too large"), std::string::npos) << failed.message();
-  const auto small = c.submit(flume(54, 4, 0.2));
+  const auto small = c.submit(test_support::flume(54, 4, 0.2));
   c.watch(small.id(), 0, [](const v1::RunEvent&) { return true; });
   EXPECT_EQ(c.get(small.id()).state(), v1::SUCCEEDED);
   EXPECT_EQ(c.list().size(), 2u);

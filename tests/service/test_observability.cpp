@@ -13,29 +13,12 @@
 #include "client.hpp"
 #include "daemon_process.hpp"
 #include "debris/scenario/load.hpp"
+#include "service_helpers.hpp"
 
 using namespace debris;
 using namespace std::chrono_literals;
 
 namespace {
-
-v1::Scenario flume(int cells_x, int cells_y, double end_time) {
-  auto s = scenario::load_scenario_file(std::filesystem::path(DEBRIS_SOURCE_DIR) /
-                                        "examples/flume.json");
-  s.set_end_time(end_time);
-  s.clear_output_times();
-  s.set_output_interval(end_time / 5);
-  s.mutable_shallow()->mutable_grid()->set_cells_x(cells_x);
-  s.mutable_shallow()->mutable_grid()->set_cells_y(cells_y);
-  return s;
-}
-
-std::string read(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // GET `path` from host:port over a plain socket; the whole response.
 std::string http_get(const std::string& address, const std::string& path) {
@@ -70,13 +53,13 @@ TEST(Observability, MetricsJsonLogsAndVersion) {
   const auto dir = test_support::fresh_dir("observability");
   test_support::DaemonProcess daemon(dir / "data", 1, 1,
                                      {"--metrics-listen", "127.0.0.1:0", "--log-format", "json"});
-  const auto address = read(dir / "data" / "debrisd.metrics.address");
+  const auto address = test_support::read_text(dir / "data" / "debrisd.metrics.address");
   ASSERT_FALSE(address.empty());
   const std::string where = address.substr(0, address.find('\n'));
   client::Client c(daemon.address());
 
   // A running run shows its steps per second.
-  const auto slow = c.submit(flume(432, 72, 1.5));
+  const auto slow = c.submit(test_support::flume(432, 72, 1.5));
   c.watch(slow.id(), 0, [](const v1::RunEvent& e) { return !e.has_progress(); });
   std::this_thread::sleep_for(300ms);
   auto text = http_get(where, "/metrics");
@@ -88,7 +71,7 @@ TEST(Observability, MetricsJsonLogsAndVersion) {
   c.cancel(slow.id());
   c.watch(slow.id(), 0, [](const v1::RunEvent&) { return true; });
 
-  const auto quick = c.submit(flume(108, 6, 0.3));
+  const auto quick = c.submit(test_support::flume(108, 6, 0.3));
   c.watch(quick.id(), 0, [](const v1::RunEvent&) { return true; });
   text = http_get(where, "/metrics");
   EXPECT_EQ(metric(text, "debris_queue_length"), 0);
@@ -103,7 +86,7 @@ TEST(Observability, MetricsJsonLogsAndVersion) {
   // JSON log lines: one object per line; the lines about a run carry its id.
   const int status = daemon.terminate();
   EXPECT_EQ(status, 0);
-  std::istringstream log(read(dir / "data" / "debrisd.log"));
+  std::istringstream log(test_support::read_text(dir / "data" / "debrisd.log"));
   int lines = 0, about_quick = 0;
   for (std::string line; std::getline(log, line);) {
     if (line.empty() || line[0] != '{') continue;  // gRPC's own stderr lines, if any
@@ -122,6 +105,6 @@ TEST(Observability, MetricsJsonLogsAndVersion) {
   // --version.
   const auto out = dir / "version.txt";
   ASSERT_EQ(std::system((std::string(DEBRISD_PATH) + " --version > " + out.string()).c_str()), 0);
-  EXPECT_EQ(read(out), std::string("debrisd ") + DEBRIS_VERSION + "\n");
+  EXPECT_EQ(test_support::read_text(out), std::string("debrisd ") + DEBRIS_VERSION + "\n");
   std::filesystem::remove_all(dir);
 }

@@ -15,26 +15,16 @@
 #include "debris/io/result_file.hpp"
 #include "debris/runtime/run_loop.hpp"
 #include "debris/scenario/load.hpp"
+#include "service_helpers.hpp"
 
 using namespace debris;
 using namespace std::chrono_literals;
 
 namespace {
 
-// The example flume at a chosen resolution and end time.
-v1::Scenario flume(int cells_x, int cells_y, double end_time) {
-  auto s = scenario::load_scenario_file(std::filesystem::path(DEBRIS_SOURCE_DIR) /
-                                        "examples/flume.json");
-  s.set_end_time(end_time);
-  s.clear_output_times();
-  s.set_output_interval(end_time / 5);
-  s.mutable_shallow()->mutable_grid()->set_cells_x(cells_x);
-  s.mutable_shallow()->mutable_grid()->set_cells_y(cells_y);
-  return s;
-}
-v1::Scenario small() { return flume(108, 6, 0.5); }
+v1::Scenario small() { return test_support::flume(108, 6, 0.5); }
 // Several seconds of work on one thread.
-v1::Scenario slow() { return flume(432, 72, 1.5); }
+v1::Scenario slow() { return test_support::flume(432, 72, 1.5); }
 
 v1::Run wait_final(client::Client& c, const std::string& id, std::chrono::seconds limit = 120s) {
   const auto deadline = std::chrono::steady_clock::now() + limit;
@@ -51,15 +41,6 @@ v1::Run wait_final(client::Client& c, const std::string& id, std::chrono::second
 void wait_running(client::Client& c, const std::string& id) {
   c.watch(id, 0,
           [](const v1::RunEvent& e) { return !(e.has_progress() && e.progress().step() > 0); });
-}
-
-grpc::StatusCode code_of(const std::function<void()>& call) {
-  try {
-    call();
-  } catch (const client::ClientError& e) {
-    return e.code();
-  }
-  return grpc::StatusCode::OK;
 }
 
 }  // namespace
@@ -163,7 +144,8 @@ TEST(Service, CancelRunningRunKeepsPartialResults) {
   const auto partial = c.read_snapshot(run.id(), -1, {"depth"});
   ASSERT_EQ(partial.fields.size(), 1u);
   EXPECT_GE(partial.index, 1) << "the state at cancellation is kept as a snapshot";
-  EXPECT_EQ(code_of([&] { c.cancel(run.id()); }), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(test_support::code_of([&] { c.cancel(run.id()); }),
+            grpc::StatusCode::FAILED_PRECONDITION);
   std::filesystem::remove_all(dir);
 }
 
@@ -199,7 +181,7 @@ TEST(Service, KilledDaemonRerunsTheInterruptedRun) {
   long seq_before = 0;
   {
     client::Client c(daemon->address());
-    id = c.submit(flume(216, 36, 1.5)).id();
+    id = c.submit(test_support::flume(216, 36, 1.5)).id();
     wait_running(c, id);
     seq_before = c.get(id).last_event_seq();
   }
@@ -226,7 +208,7 @@ TEST(Service, TwoWatchersSeeTheSameEventsAndADisconnectDisturbsNothing) {
   const auto dir = test_support::fresh_dir("service_watchers");
   test_support::DaemonProcess daemon(dir / "data");
   client::Client c(daemon.address());
-  const auto run = c.submit(flume(216, 36, 1.0));
+  const auto run = c.submit(test_support::flume(216, 36, 1.0));
   std::vector<std::string> a, b;
   auto collect = [&](std::vector<std::string>& out) {
     client::Client own(daemon.address());
@@ -266,27 +248,30 @@ TEST(Service, ErrorsListingAndDeletion) {
   const auto dir = test_support::fresh_dir("service_errors");
   test_support::DaemonProcess daemon(dir / "data", 1, 1);
   client::Client c(daemon.address());
-  EXPECT_EQ(code_of([&] { c.get("nope"); }), grpc::StatusCode::NOT_FOUND);
-  EXPECT_EQ(code_of([&] { c.cancel("nope"); }), grpc::StatusCode::NOT_FOUND);
-  EXPECT_EQ(code_of([&] { c.read_snapshot("nope", 0, {}); }), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(test_support::code_of([&] { c.get("nope"); }), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(test_support::code_of([&] { c.cancel("nope"); }), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(test_support::code_of([&] { c.read_snapshot("nope", 0, {}); }),
+            grpc::StatusCode::NOT_FOUND);
   const auto first = c.submit(slow());
   const auto queued = c.submit(small());
-  EXPECT_EQ(code_of([&] { c.remove(first.id()); }), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(test_support::code_of([&] { c.remove(first.id()); }),
+            grpc::StatusCode::FAILED_PRECONDITION);
   // A queued run is cancelled at once.
   EXPECT_EQ(c.cancel(queued.id()).state(), v1::CANCELLED);
   c.cancel(first.id());
   EXPECT_EQ(wait_final(c, first.id()).state(), v1::CANCELLED);
   const auto done = c.submit(small());
   wait_final(c, done.id());
-  EXPECT_EQ(code_of([&] { c.read_snapshot(done.id(), 99, {}); }), grpc::StatusCode::NOT_FOUND);
-  EXPECT_EQ(code_of([&] { c.read_snapshot(done.id(), 0, {"no_such_field"}); }),
+  EXPECT_EQ(test_support::code_of([&] { c.read_snapshot(done.id(), 99, {}); }),
+            grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(test_support::code_of([&] { c.read_snapshot(done.id(), 0, {"no_such_field"}); }),
             grpc::StatusCode::NOT_FOUND);
   // Paging and filtering.
   EXPECT_EQ(c.list(v1::RUN_STATE_UNSPECIFIED, 1).size(), 3u);
   EXPECT_EQ(c.list(v1::CANCELLED).size(), 2u);
   EXPECT_EQ(c.list(v1::SUCCEEDED).size(), 1u);
   c.remove(done.id());
-  EXPECT_EQ(code_of([&] { c.get(done.id()); }), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(test_support::code_of([&] { c.get(done.id()); }), grpc::StatusCode::NOT_FOUND);
   EXPECT_FALSE(std::filesystem::exists(done.result_dir()));
   EXPECT_TRUE(daemon.alive());
   std::filesystem::remove_all(dir);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "analytic.hpp"
 #include "debris/sph/geometry.hpp"
 #include "debris/sph/solver.hpp"
 
@@ -54,5 +55,41 @@ inline std::vector<double> layer_means(const sph::ParticleSet& f, double dx, int
   for (int k = 0; k < layers; ++k) sum[k] = count[k] > 0 ? sum[k] / count[k] : std::nan("");
   return sum;
 }
+
+// Plane Poiseuille flow (section 12.2) with the Morris 1997 parameters: L = 1 mm,
+// nu = 1e-6 m^2/s, F = 2e-4 m/s^2 (v_0 = 2.5e-5 m/s), L/dx = 20, alpha = 0, between y = 0 and
+// L, periodic in x and z (10 dx each); fluid at rest. The walls are the caller's.
+struct PoiseuilleCase {
+  static constexpr double gap = 1e-3, nu = 1e-6, force = 2e-4, dx = gap / 20, width = 10 * dx;
+  sph::Config config;
+  sph::ParticleSet fluid;
+  PoiseuilleCase() {
+    sph::Config& c = config;
+    c.spacing = dx;
+    c.fluid.viscosity = nu * c.fluid.reference_density;
+    // c_0^2 >= F L / 0.01 (section 4.2): c_0 = 0.01 m/s gives 5 F L / 0.01.
+    c.fluid.sound_speed = 0.01;
+    c.numerics.alpha = 0;
+    // h/dx = 1.5: at the default 1.3 the Morris Laplacian of a cubic lattice is a few percent
+    // short and the steady profile overshoots (measured L2 error 3.6% at steady state).
+    c.numerics.h_over_dx = 1.5;
+    c.gravity = {force, 0, 0};
+    c.domain = {{0, 0, 0}, {width, gap, width}};
+    c.periodic = {true, false, true};
+    const sph::TaitEquation eos(c.fluid.reference_density, c.fluid.sound_speed);
+    std::uint32_t id = 0;
+    sph::fill_block(fluid, c.domain, dx, eos, 0, false, 0, id);
+  }
+  // The relative L2 error of v_x against the series solution at the solver's time.
+  static double error(const sph::ParticleSolver& s) {
+    double num = 0, den = 0;
+    for (std::size_t i = 0; i < s.fluid().size(); ++i) {
+      const double exact = poiseuille_velocity(s.fluid().y[i], s.time(), force, nu, gap);
+      num += std::pow(s.fluid().vx[i] - exact, 2);
+      den += exact * exact;
+    }
+    return std::sqrt(num / den);
+  }
+};
 
 }  // namespace debris::test

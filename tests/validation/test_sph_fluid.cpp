@@ -104,43 +104,22 @@ TEST(SphHydrostaticTank, FourtakasHoldsTheProfileAndMolteniDoesNoBetter) {
 
 // ---- 12.2 Plane Poiseuille flow -----------------------------------------------------------
 
-// Morris 1997 parameters: L = 1 mm, nu = 1e-6 m^2/s, F = 2e-4 m/s^2 (v_0 = 2.5e-5 m/s), L/dx = 20,
-// alpha = 0, Adami no-slip plates at y = 0 and L, periodic in x and z (10 dx each).
+// test::PoiseuilleCase between Adami no-slip walls of markers at y = 0 and L.
 TEST(SphPoiseuille, VelocityProfileMatchesTheSeriesSolution) {
-  const double gap = 1e-3, nu = 1e-6, force = 2e-4, dx = gap / 20, width = 10 * dx;
-  Config c;
-  c.spacing = dx;
-  c.fluid.viscosity = nu * c.fluid.reference_density;
-  // c_0^2 >= F L / 0.01 (section 4.2): c_0 = 0.01 m/s gives 5 F L / 0.01.
-  c.fluid.sound_speed = 0.01;
-  c.numerics.alpha = 0;
-  // h/dx = 1.5: at the default 1.3 the Morris Laplacian of a cubic lattice is a few percent short
-  // and the steady profile overshoots (measured L2 error 3.6% at steady state).
-  c.numerics.h_over_dx = 1.5;
-  c.gravity = {force, 0, 0};
-  c.domain = {{0, 0, 0}, {width, gap, width}};
-  c.periodic = {true, false, true};
-  const TaitEquation eos(c.fluid.reference_density, c.fluid.sound_speed);
-  ParticleSet fluid;
+  test::PoiseuilleCase p;
+  const Config& c = p.config;
+  const double gap = p.gap, nu = p.nu, force = p.force, dx = p.dx;
   MarkerSet markers;
-  std::uint32_t id = 0;
-  fill_block(fluid, c.domain, dx, eos, 0, false, 0, id);
   add_box_walls(markers, c.domain, {false, false, true, true, false, false}, dx, 3);
   // The upper plate is wall 1, so that each plate's load is its own gauge.
   markers.wall.assign(markers.size(), 0);
   for (std::size_t k = 0; k < markers.size(); ++k)
     if (markers.y[k] > 0.5 * gap) markers.wall[k] = 1;
-  ParticleSolver s(c, std::move(fluid), std::move(markers));
+  ParticleSolver s(c, std::move(p.fluid), std::move(markers));
   const double diffusion_time = gap * gap / nu;
   for (double t : {0.05, 0.1, 0.2, 1.0}) {
     run_sph_to(s, t * diffusion_time);
-    double num = 0, den = 0;
-    for (std::size_t i = 0; i < s.fluid().size(); ++i) {
-      const double exact = test::poiseuille_velocity(s.fluid().y[i], s.time(), force, nu, gap);
-      num += std::pow(s.fluid().vx[i] - exact, 2);
-      den += exact * exact;
-    }
-    const double l2 = std::sqrt(num / den);
+    const double l2 = test::PoiseuilleCase::error(s);
     std::printf("Poiseuille t = %.2f L^2/nu: relative L2 error of v_x %.4f (steps %ld)\n", t, l2,
                 s.step_count());
     // Section 12.2: <= 5% in the transient, the 2% at steady state.

@@ -98,36 +98,18 @@ TEST(SphPlates, StillColumnLoadsThePlateWithTheLocalPressure) {
   EXPECT_TRUE(s.state_is_finite());
 }
 
-// Section 12.2 with plates: L = 1 mm, nu = 1e-6 m^2/s, F = 2e-4 m/s^2 (v_0 = 2.5e-5 m/s),
-// L/dx = 20, alpha = 0, plates at y = 0 and L, periodic in x and z (10 dx each); the marker
+// Section 12.2 with plates: test::PoiseuilleCase between plates at y = 0 and L; the marker
 // version is SphPoiseuille.VelocityProfileMatchesTheSeriesSolution.
 TEST(SphPlates, PoiseuilleBetweenPlatesMatchesTheSeriesAndTheWallShear) {
-  const double gap = 1e-3, nu = 1e-6, force = 2e-4, dx = gap / 20, width = 10 * dx;
-  Config c;
-  c.spacing = dx;
-  c.fluid.viscosity = nu * c.fluid.reference_density;
-  c.fluid.sound_speed = 0.01;
-  c.numerics.alpha = 0;
-  c.numerics.h_over_dx = 1.5;
-  c.gravity = {force, 0, 0};
-  c.domain = {{0, 0, 0}, {width, gap, width}};
-  c.periodic = {true, false, true};
+  test::PoiseuilleCase p;
+  Config& c = p.config;
+  const double gap = p.gap, nu = p.nu, force = p.force, width = p.width;
   c.plates = {{{0, 0, 0}, {0, 1, 0}, 0}, {{0, gap, 0}, {0, -1, 0}, 1}};
-  const TaitEquation eos(c.fluid.reference_density, c.fluid.sound_speed);
-  ParticleSet fluid;
-  std::uint32_t id = 0;
-  fill_block(fluid, c.domain, dx, eos, 0, false, 0, id);
-  ParticleSolver s(c, std::move(fluid), MarkerSet{});
+  ParticleSolver s(c, std::move(p.fluid), MarkerSet{});
   const double diffusion_time = gap * gap / nu;
   for (double t : {0.05, 0.1, 0.2, 1.0}) {
     run_sph_to(s, t * diffusion_time);
-    double num = 0, den = 0;
-    for (std::size_t i = 0; i < s.fluid().size(); ++i) {
-      const double exact = test::poiseuille_velocity(s.fluid().y[i], s.time(), force, nu, gap);
-      num += std::pow(s.fluid().vx[i] - exact, 2);
-      den += exact * exact;
-    }
-    const double l2 = std::sqrt(num / den);
+    const double l2 = test::PoiseuilleCase::error(s);
     const double area = width * width, shear = c.fluid.reference_density * force * gap / 2 * area;
     const double exact_shear =
         test::poiseuille_wall_shear(s.time(), force, nu, gap) * c.fluid.reference_density * area;

@@ -1,0 +1,43 @@
+#pragma once
+// Scenarios and small helpers shared by the service tests.
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <string>
+
+#include "client.hpp"
+#include "debris/scenario/load.hpp"
+
+namespace debris::test_support {
+
+// The example flume at a chosen resolution and end time, with `snapshots` after t = 0.
+inline v1::Scenario flume(int cells_x, int cells_y, double end_time, int snapshots = 5) {
+  auto s = scenario::load_scenario_file(std::filesystem::path(DEBRIS_SOURCE_DIR) /
+                                        "examples/flume.json");
+  s.set_end_time(end_time);
+  s.clear_output_times();
+  s.set_output_interval(end_time / snapshots);
+  s.mutable_shallow()->mutable_grid()->set_cells_x(cells_x);
+  s.mutable_shallow()->mutable_grid()->set_cells_y(cells_y);
+  return s;
+}
+
+// The status code of a call (OK if it does not throw).
+inline grpc::StatusCode code_of(const std::function<void()>& call) {
+  try {
+    call();
+  } catch (const client::ClientError& e) {
+    return e.code();
+  }
+  return grpc::StatusCode::OK;
+}
+
+inline std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace debris::test_support
