@@ -70,6 +70,8 @@ Status SimulationServiceImpl::SubmitRun(grpc::ServerContext* context,
     // The operator's limits (RESOURCE_EXHAUSTED naming the limit and the value).
     const auto exceeded = exceeded_limit(limits_, request->scenario());
     if (!exceeded.empty()) return Status(StatusCode::RESOURCE_EXHAUSTED, "limit " + exceeded);
+    // The count and the submission under one lock, so that parallel submits cannot pass the cap.
+    std::lock_guard lock(submit_mutex_);
     if (limits_.max_active_runs > 0) {
       const long active = manager_.store().count_active(who.user);
       if (active >= limits_.max_active_runs)

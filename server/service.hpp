@@ -1,6 +1,8 @@
 #pragma once
 // SimulationService: the v1 gRPC API over the store and the run manager. Every call is
 // authenticated (access.hpp); a user sees only the runs they submitted, an admin all of them.
+#include <mutex>
+
 #include "access.hpp"
 #include "debris/v1/service.grpc.pb.h"
 #include "limits.hpp"
@@ -37,6 +39,7 @@ class SimulationServiceImpl final : public v1::SimulationService::Service {
   RunManager& manager_;
   const AccessControl& access_;
   const Limits& limits_;
+  std::mutex submit_mutex_;
 };
 
 }  // namespace debris::server
