@@ -7,6 +7,7 @@ data=${DEBRIS_DATA:-debris-data}
 scenario=${1:-examples/flume.json}
 
 mkdir -p "$data"
+rm -f "$data/debrisd.address"  # a previous run's: wait for this daemon's own
 echo "debrisd: data in $data, log in $data/debrisd.log"
 "$build/debrisd" --data "$data" 2>>"$data/debrisd.log" &
 daemon=$!

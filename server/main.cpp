@@ -79,8 +79,10 @@ int main(int argc, char** argv) {
 
   try {
     debris::server::Daemon daemon(config);
-    const auto address = daemon.start();
+    // A previous daemon's address file is not this one's: gone until this one listens.
     if (address_file.empty()) address_file = (config.data_dir / "debrisd.address").string();
+    std::filesystem::remove(address_file);
+    const auto address = daemon.start();
     {
       std::ofstream out(address_file + ".tmp");
       out << address << '\n';
