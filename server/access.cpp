@@ -22,10 +22,10 @@ std::string sha256_hex(std::string_view text) {
   return out;
 }
 
-AccessControl AccessControl::from_file(const std::filesystem::path& tokens) {
+void AccessControl::load(const std::filesystem::path& tokens) {
   std::ifstream in(tokens);
   if (!in) throw std::invalid_argument("--tokens: cannot read " + tokens.string());
-  AccessControl access;
+  std::map<std::string, Principal> by_hash;
   std::string line;
   for (int number = 1; std::getline(in, line); ++number) {
     std::istringstream fields(line);
@@ -40,16 +40,18 @@ AccessControl AccessControl::from_file(const std::filesystem::path& tokens) {
     if (role != "user" && role != "admin") fail("role '" + role + "' is not user or admin");
     if (hash.size() != 64 || hash.find_first_not_of("0123456789abcdef") != std::string::npos)
       fail("the hash must be 64 lowercase hex digits (SHA-256 of the token, not the token)");
-    if (access.by_hash_.count(hash)) fail("this token hash is listed twice");
-    access.by_hash_[hash] = {user, role == "admin"};
+    if (by_hash.count(hash)) fail("this token hash is listed twice");
+    by_hash[hash] = {user, role == "admin"};
   }
-  if (!access.enabled())
+  if (by_hash.empty())
     throw std::invalid_argument("--tokens: " + tokens.string() + " has no tokens");
-  return access;
+  std::unique_lock lock(mutex_);
+  by_hash_.swap(by_hash);
 }
 
 std::optional<Principal> AccessControl::authenticate(const grpc::ServerContext& context) const {
-  if (!enabled()) return Principal{"", true};
+  std::shared_lock lock(mutex_);
+  if (by_hash_.empty()) return Principal{"", true};
   const auto& metadata = context.client_metadata();
   const auto found = metadata.find("authorization");
   if (found == metadata.end()) return std::nullopt;

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <shared_mutex>
 #include <string>
 #include <string_view>
 
@@ -23,11 +24,15 @@ class AccessControl {
  public:
   // Open: no tokens, every caller is the admin.
   AccessControl() = default;
-  // Reads a tokens file; throws std::invalid_argument naming the file, the line and the
-  // reason for a malformed line, a missing file or one without tokens.
-  static AccessControl from_file(const std::filesystem::path& tokens);
+  // Reads (or reads again: SIGHUP) a tokens file, replacing the tokens at once; throws
+  // std::invalid_argument naming the file, the line and the reason for a malformed line, a
+  // missing file or one without tokens, and then keeps the tokens it had.
+  void load(const std::filesystem::path& tokens);
 
-  bool enabled() const { return !by_hash_.empty(); }
+  bool enabled() const {
+    std::shared_lock lock(mutex_);
+    return !by_hash_.empty();
+  }
   // The caller of a request, or nothing for a missing, malformed or unknown token.
   std::optional<Principal> authenticate(const grpc::ServerContext& context) const;
   // Whether the caller may see a run owned by `owner`: its owner, or an admin.
@@ -36,6 +41,7 @@ class AccessControl {
   }
 
  private:
+  mutable std::shared_mutex mutex_;
   std::map<std::string, Principal> by_hash_;  // SHA-256 (hex) of the token -> its user
 };
 

@@ -57,7 +57,7 @@ Daemon::Daemon(DaemonConfig config) : config_(std::move(config)) {
   if (config_.threads_per_run < 0) throw std::invalid_argument("--threads-per-run: must be >= 0");
   if (config_.threads_per_run == 0)
     config_.threads_per_run = std::max(1, omp_get_num_procs() / config_.workers);
-  if (!config_.tokens_file.empty()) access_ = AccessControl::from_file(config_.tokens_file);
+  if (!config_.tokens_file.empty()) access_.load(config_.tokens_file);
 }
 
 Daemon::~Daemon() { shutdown(); }
@@ -102,6 +102,16 @@ std::string Daemon::start() {
   }
   const auto host = config_.listen.substr(0, config_.listen.rfind(':'));
   return host + ":" + std::to_string(port);
+}
+
+void Daemon::reload_tokens() {
+  if (config_.tokens_file.empty()) return;
+  try {
+    access_.load(config_.tokens_file);
+    spdlog::info("tokens read again from {}", config_.tokens_file.string());
+  } catch (const std::exception& e) {
+    spdlog::error("tokens not reloaded, the previous ones stay: {}", e.what());
+  }
 }
 
 void Daemon::wait() {

@@ -52,6 +52,8 @@ class Daemon {
   // Blocks until shutdown() is called from another thread.
   void wait();
   void shutdown();
+  // Reads the tokens file again (SIGHUP); a bad file is logged and the old tokens stay.
+  void reload_tokens();
 
  private:
   DaemonConfig config_;

@@ -72,6 +72,7 @@ int main(int argc, char** argv) {
   sigemptyset(&signals);
   sigaddset(&signals, SIGTERM);
   sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
   // A file over the size limit (RLIMIT_FSIZE) is a failed write, not the daemon's death.
@@ -93,10 +94,17 @@ int main(int argc, char** argv) {
         config.data_dir.string(), config.workers,
         config.threads_per_run == 0 ? std::string("auto") : std::to_string(config.threads_per_run));
     std::thread waiter([&] {
-      int signal = 0;
-      sigwait(&signals, &signal);
-      spdlog::info("signal {} received", signal);
-      daemon.shutdown();
+      for (;;) {
+        int signal = 0;
+        sigwait(&signals, &signal);
+        if (signal == SIGHUP) {  // the operator changed the tokens file
+          daemon.reload_tokens();
+          continue;
+        }
+        spdlog::info("signal {} received", signal);
+        daemon.shutdown();
+        return;
+      }
     });
     daemon.wait();
     waiter.join();

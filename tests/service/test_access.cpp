@@ -1,10 +1,12 @@
 // Access control end to end (server/access.hpp): bearer tokens from a tokens file of hashes,
 // owners of runs, the admin role, TLS and mutual TLS, and the loopback rule without TLS.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "access.hpp"
 #include "client.hpp"
@@ -186,6 +188,42 @@ TEST(Access, TlsAndMutualTls) {
   EXPECT_TRUE(with_certificate.list().empty());
   client::Client without(daemon.address(), {"", server_pem, "", ""});
   EXPECT_NE(test_support::code_of([&] { without.list(); }), grpc::StatusCode::OK);
+  EXPECT_TRUE(daemon.alive());
+  std::filesystem::remove_all(dir);
+}
+
+// SIGHUP reads the tokens file again: a revoked token stops working and a new one works, with
+// the runs untouched; a malformed file is refused and the previous tokens stay.
+TEST(Access, SighupReloadsTheTokens) {
+  const auto dir = test_support::fresh_dir("access_reload");
+  const auto tokens = tokens_file(dir);
+  test_support::DaemonProcess daemon(dir / "data", 1, 1, {"--tokens", tokens.string()});
+  client::Client bob(daemon.address(), with_token("bob-secret")),
+      carol(daemon.address(), with_token("carol-secret"));
+  const auto run = bob.submit(small());
+  EXPECT_EQ(test_support::code_of([&] { carol.list(); }), grpc::StatusCode::UNAUTHENTICATED);
+  std::ofstream(tokens) << "carol user " << server::sha256_hex("carol-secret") << "\n"
+                        << "root admin " << server::sha256_hex("root-secret") << "\n";
+  ::kill(daemon.pid(), SIGHUP);
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (test_support::code_of([&] { carol.list(); }) != grpc::StatusCode::OK &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(50ms);
+  EXPECT_TRUE(carol.list().empty());
+  EXPECT_EQ(test_support::code_of([&] { bob.list(); }), grpc::StatusCode::UNAUTHENTICATED);
+  client::Client root(daemon.address(), with_token("root-secret"));
+  EXPECT_EQ(root.get(run.id()).owner(), "bob");
+  // A malformed file: logged, and carol's token still works.
+  std::ofstream(tokens) << "carol user not-a-hash\n";
+  ::kill(daemon.pid(), SIGHUP);
+  const auto logged = std::chrono::steady_clock::now() + 10s;
+  while (test_support::read_text(dir / "data" / "debrisd.log").find("tokens not reloaded") ==
+             std::string::npos &&
+         std::chrono::steady_clock::now() < logged)
+    std::this_thread::sleep_for(50ms);
+  EXPECT_NE(test_support::read_text(dir / "data" / "debrisd.log").find("tokens not reloaded"),
+            std::string::npos);
+  EXPECT_TRUE(carol.list().empty());
   EXPECT_TRUE(daemon.alive());
   std::filesystem::remove_all(dir);
 }
