@@ -82,7 +82,8 @@ int main(int argc, char** argv) {
     debris::server::Daemon daemon(config);
     // A previous daemon's address file is not this one's: gone until this one listens.
     if (address_file.empty()) address_file = (config.data_dir / "debrisd.address").string();
-    std::filesystem::remove(address_file);
+    std::error_code ignored;  // an unusable --data is reported by start(), naming the reason
+    std::filesystem::remove(address_file, ignored);
     const auto address = daemon.start();
     {
       std::ofstream out(address_file + ".tmp");
