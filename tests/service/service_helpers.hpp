@@ -23,6 +23,16 @@ inline v1::Scenario flume(int cells_x, int cells_y, double end_time, int snapsho
   return s;
 }
 
+// An example scenario (examples/<file>) shortened to end_time, with one snapshot after t = 0.
+inline v1::Scenario example(const std::string& file, double end_time) {
+  auto s =
+      scenario::load_scenario_file(std::filesystem::path(DEBRIS_SOURCE_DIR) / "examples" / file);
+  s.set_end_time(end_time);
+  s.set_output_interval(end_time);
+  s.clear_output_times();
+  return s;
+}
+
 // The status code of a call (OK if it does not throw).
 inline grpc::StatusCode code_of(const std::function<void()>& call) {
   try {

@@ -8,6 +8,7 @@
 #include "daemon_process.hpp"
 #include "debris/io/result_file.hpp"
 #include "debris/scenario/load.hpp"
+#include "service_helpers.hpp"
 
 using namespace debris;
 
@@ -64,10 +65,7 @@ TEST(Cli, ValidateAndLocalRun) {
 // The particle example validates and runs locally (its first millisecond).
 TEST(Cli, ParticlesExampleLocalRun) {
   const auto dir = test_support::fresh_dir("cli_particles");
-  auto s = scenario::load_scenario_file(std::filesystem::path(DEBRIS_SOURCE_DIR) /
-                                        "examples/dam_break_sph.json");
-  s.set_end_time(0.001);
-  s.set_output_interval(0.001);
+  const auto s = test_support::example("dam_break_sph.json", 0.001);
   const auto path = dir / "sph.json";
   std::ofstream(path) << scenario::to_json(s);
   const auto valid = cli("validate " + path.string(), dir);
@@ -87,10 +85,7 @@ TEST(Cli, ParticlesExampleLocalRun) {
 // t = 0 and one per gauge interval.
 TEST(Cli, BoulderExampleWritesItsGaugesAsCsv) {
   const auto dir = test_support::fresh_dir("cli_boulders");
-  auto s = scenario::load_scenario_file(std::filesystem::path(DEBRIS_SOURCE_DIR) /
-                                        "examples/dam_break_boulders.json");
-  s.set_end_time(0.002);
-  s.set_output_interval(0.002);
+  auto s = test_support::example("dam_break_boulders.json", 0.002);
   s.set_gauge_interval(0.001);
   const auto path = dir / "boulders.json";
   std::ofstream(path) << scenario::to_json(s);

@@ -281,11 +281,7 @@ TEST(Service, SpectralRunThroughTheDaemon) {
   const auto dir = test_support::fresh_dir("service_smpm");
   test_support::DaemonProcess daemon(dir / "data");
   client::Client c(daemon.address());
-  auto s = scenario::load_scenario_file(std::filesystem::path(DEBRIS_SOURCE_DIR) /
-                                        "examples/flume_smpm.json");
-  s.set_end_time(0.05);
-  s.set_output_interval(0.05);
-  s.clear_output_times();
+  auto s = test_support::example("flume_smpm.json", 0.05);
   auto* smpm = s.mutable_shallow()->mutable_numerics()->mutable_smpm();
   smpm->set_subdomains_x(27);
   smpm->set_subdomains_y(3);
@@ -350,11 +346,7 @@ TEST(Service, BouldersThroughReadSnapshotAndFetch) {
   const auto dir = test_support::fresh_dir("service_boulders");
   test_support::DaemonProcess daemon(dir / "data");
   client::Client c(daemon.address());
-  auto s = scenario::load_scenario_file(std::filesystem::path(DEBRIS_SOURCE_DIR) /
-                                        "examples/dam_break_boulders.json");
-  s.set_end_time(0.002);
-  s.set_output_interval(0.002);
-  const auto run = c.submit(s);
+  const auto run = c.submit(test_support::example("dam_break_boulders.json", 0.002));
   const auto final = wait_final(c, run.id());
   ASSERT_EQ(final.state(), v1::SUCCEEDED) << final.message();
   const auto all = c.read_snapshot(run.id(), -1, {});

@@ -1,5 +1,5 @@
 // DEM plates as walls (physics/sph-dem.md sections 5, 10.3, 12.2): the fluid bounded by planes
-// through the virtual particle with its half-space normalisation, and no boundary markers.
+// through the virtual particle normalised over marker layers, and no boundary markers.
 // The calibration of section 10.3 (a plate under a still column carries the local pressure
 // times its area) and plane Poiseuille flow with plates as the walls (the dissertation's case):
 // the velocity profile against the series solution and the plates' tangential force against
