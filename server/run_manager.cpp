@@ -29,9 +29,13 @@ std::string new_run_id() {
 // What a running run reports: the store first, then the watchers, and the run's log file.
 class StoreObserver : public runtime::RunObserver {
  public:
-  StoreObserver(RunManager& manager, std::string id, const std::filesystem::path& log)
+  // `announced`: snapshots already announced by an earlier attempt; a resumed run writes some
+  // of them again, identical, and they are not announced twice.
+  StoreObserver(RunManager& manager, std::string id, const std::filesystem::path& log,
+                int announced)
       : manager_(manager),
         id_(std::move(id)),
+        announced_(announced),
         result_(log.parent_path() / "result.h5"),
         log_(log, std::ios::app) {}
 
@@ -53,6 +57,7 @@ class StoreObserver : public runtime::RunObserver {
       manager_.metrics().add_bytes_written(size - result_bytes_);
       result_bytes_ = size;
     }
+    if (s.index < announced_) return;
     publish(std::move(event));
   }
   void on_log(runtime::LogLevel level, const std::string& text) override {
@@ -73,6 +78,7 @@ class StoreObserver : public runtime::RunObserver {
   }
   RunManager& manager_;
   std::string id_;
+  int announced_;
   std::filesystem::path result_;
   long long result_bytes_ = 0;
   std::ofstream log_;
@@ -123,7 +129,7 @@ void RunManager::stop() {
   {
     std::lock_guard lock(mutex_);
     for (auto& w : workers_) w.request_stop();
-    for (auto& [id, source] : running_) source.request_stop();
+    for (auto& [id, control] : running_) control.pause.request_stop();
   }
   work_.notify_all();
   workers_.clear();  // joins
@@ -166,8 +172,7 @@ v1::Run RunManager::cancel(const std::string& id) {
     ++version_;
     return cancelled;
   }
-  cancel_requested_.insert(id);
-  if (auto it = running_.find(id); it != running_.end()) it->second.request_stop();
+  if (auto it = running_.find(id); it != running_.end()) it->second.cancel.request_stop();
   return *run;
 }
 
@@ -207,7 +212,7 @@ void RunManager::worker_loop(std::stop_token stop) {
   if (threads_per_run_ > 0) omp_set_num_threads(threads_per_run_);
   while (!stop.stop_requested()) {
     std::optional<v1::Run> run;
-    std::stop_source run_stop;
+    RunControl control;
     {
       std::unique_lock lock(mutex_);
       run = store_.claim_next_queued();
@@ -216,26 +221,25 @@ void RunManager::worker_loop(std::stop_token stop) {
         work_.wait_for(lock, stop, std::chrono::seconds(1), [&] { return submissions_ != seen; });
         continue;
       }
-      running_.emplace(run->id(), run_stop);
+      running_.emplace(run->id(), control);
       ++version_;
     }
     change_.notify_all();
-    execute(*run, run_stop);
+    execute(*run, control);
     {
       std::lock_guard lock(mutex_);
       running_.erase(run->id());
-      cancel_requested_.erase(run->id());
     }
   }
 }
 
-void RunManager::execute(const v1::Run& run, std::stop_source stop) {
+void RunManager::execute(const v1::Run& run, RunControl control) {
   const auto dir = run_dir(run.id());
   std::error_code ec;
   std::filesystem::remove(dir / "result.h5", ec);
   std::filesystem::remove(dir / "result.xdmf", ec);
   std::filesystem::create_directories(dir, ec);
-  StoreObserver observer(*this, run.id(), dir / "run.log");
+  StoreObserver observer(*this, run.id(), dir / "run.log", run.snapshots());
   const auto start = std::chrono::steady_clock::now();
   v1::RunState state = v1::FAILED;
   std::string message;
@@ -243,7 +247,7 @@ void RunManager::execute(const v1::Run& run, std::stop_source stop) {
   std::atomic<bool> over_time{false};
   std::jthread watchdog;
   if (max_wall_seconds_ > 0) {
-    watchdog = std::jthread([&, stop](std::stop_token done) mutable {
+    watchdog = std::jthread([&, stop = control.cancel](std::stop_token done) mutable {
       std::mutex m;
       std::condition_variable_any never;
       std::unique_lock lock(m);
@@ -260,21 +264,27 @@ void RunManager::execute(const v1::Run& run, std::stop_source stop) {
                     "attempt " + std::to_string(run.attempts()) + " started with " +
                         std::to_string(omp_get_max_threads()) + " threads");
     const auto outcome =
-        runtime::run_scenario(run.scenario(), dir, run.id(), observer, stop.get_token());
+        runtime::run_scenario(run.scenario(), dir, run.id(), observer, control.cancel.get_token(),
+                              control.pause.get_token(), /*resumable=*/true);
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (outcome == runtime::RunOutcome::completed) {
       state = v1::SUCCEEDED;
       message = "finished in " + std::to_string(wall) + " s";
+    } else if (outcome == runtime::RunOutcome::paused) {
+      state = v1::QUEUED;
+      message =
+          run.scenario().checkpoints().has_enabled() && !run.scenario().checkpoints().enabled()
+              ? "the daemon stopped during the run; queued again, to start from t = 0 "
+                "(checkpoints are off)"
+              : "the daemon stopped during the run; queued again, to resume from the "
+                "checkpoint it wrote";
     } else if (over_time) {
       message = "stopped by the wall-time limit of " + std::to_string(max_wall_seconds_) +
                 " s (--max-wall-time); results so far kept";
     } else {
-      std::lock_guard lock(mutex_);
-      const bool by_request = cancel_requested_.count(run.id()) > 0;
-      state = by_request ? v1::CANCELLED : v1::QUEUED;
-      message = by_request ? "cancelled by request; partial results kept"
-                           : "the daemon stopped during the run; queued again";
+      state = v1::CANCELLED;
+      message = "cancelled by request; partial results kept";
     }
   } catch (const ScenarioError& e) {
     message = std::string("invalid scenario: ") + e.what();

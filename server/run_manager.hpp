@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
-#include <set>
 #include <stop_token>
 #include <string>
 #include <thread>
@@ -25,7 +24,8 @@ class RunManager {
              double max_wall_seconds = 0, double delete_finished_after = 0);
   ~RunManager();
   void start();
-  // Stops the workers; runs in progress are queued again for the next start.
+  // Stops the workers; runs in progress write a checkpoint and are queued again, to resume
+  // from it at the next start.
   void stop();
 
   // Queues a validated scenario for `owner`.
@@ -47,7 +47,12 @@ class RunManager {
 
  private:
   void worker_loop(std::stop_token stop);
-  void execute(const v1::Run& run, std::stop_source stop);
+  // A running run's two ways to stop: cancel (final, a last snapshot) and pause (a checkpoint,
+  // queued again).
+  struct RunControl {
+    std::stop_source cancel, pause;
+  };
+  void execute(const v1::Run& run, RunControl control);
   // Removes the finished runs older than delete_finished_after_, until stopped.
   void janitor_loop(std::stop_token stop);
 
@@ -63,8 +68,7 @@ class RunManager {
   std::condition_variable change_;
   unsigned long version_ = 0;
   unsigned long submissions_ = 0;
-  std::map<std::string, std::stop_source> running_;
-  std::set<std::string> cancel_requested_;
+  std::map<std::string, RunControl> running_;
   std::vector<std::jthread> workers_;
   std::jthread janitor_;
 };

@@ -275,9 +275,10 @@ std::vector<v1::Run> Store::recover_interrupted(int max_attempts) {
     v1::RunEvent event;
     if (run->attempts() < max_attempts) {
       event.mutable_state()->set_state(v1::QUEUED);
-      event.mutable_state()->set_message("the daemon stopped during attempt " +
-                                         std::to_string(run->attempts()) +
-                                         "; the run is queued again and will start from t = 0");
+      event.mutable_state()->set_message(
+          "the daemon stopped during attempt " + std::to_string(run->attempts()) +
+          "; the run is queued again and resumes from its newest checkpoint "
+          "(from t = 0 if it has none)");
     } else {
       event.mutable_state()->set_state(v1::FAILED);
       event.mutable_state()->set_message("the daemon stopped during each of " +

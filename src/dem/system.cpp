@@ -457,6 +457,67 @@ void DemSystem::advance(double dt) {
   time_ += dt;
 }
 
+namespace {
+
+// Calls f(name, array) for every per-sphere array.
+template <typename Set, typename F>
+void for_each_sphere_array(Set& s, F&& f) {
+  f("position", s.position);
+  f("velocity", s.velocity);
+  f("angular_velocity", s.angular_velocity);
+  f("force", s.force);
+  f("torque", s.torque);
+  f("orientation", s.orientation);
+  f("radius", s.radius);
+  f("mass", s.mass);
+  f("inertia", s.inertia);
+  f("fixed", s.fixed);
+}
+
+}  // namespace
+
+void DemSystem::save_state(io::CheckpointWriter& out) const {
+  for_each_sphere_array(spheres_, [&](const char* name, const auto& a) {
+    out.put(std::string("dem/spheres/") + name, a);
+  });
+  out.put("dem/pairs", pairs_);
+  out.put("dem/history", history_);
+  out.put("dem/touching", touching_);
+  out.put("dem/loads", loads_);
+  out.put("dem/suppressed", suppressed_);
+  out.put("dem/pair_start", pair_start_);
+  out.put("dem/pair_entry", pair_entry_);
+  out.put("dem/external_force", external_force_);
+  out.put("dem/external_torque", external_torque_);
+  out.put("dem/wall_impulse", wall_impulse_);
+  out.put("dem/time", time_);
+  out.put("dem/drift", drift_);
+  out.put("dem/builds", builds_);
+}
+
+void DemSystem::load_state(const io::CheckpointReader& in) {
+  const std::size_t n = spheres_.size();
+  for_each_sphere_array(spheres_, [&](const char* name, auto& a) {
+    in.get(std::string("dem/spheres/") + name, a);
+    if (a.size() != n)
+      throw std::runtime_error("checkpoint: " + std::to_string(a.size()) + " boulders (" + name +
+                               "), this scenario has " + std::to_string(n));
+  });
+  in.get("dem/pairs", pairs_);
+  in.get("dem/history", history_);
+  in.get("dem/touching", touching_);
+  in.get("dem/loads", loads_);
+  in.get("dem/suppressed", suppressed_);
+  in.get("dem/pair_start", pair_start_);
+  in.get("dem/pair_entry", pair_entry_);
+  in.get("dem/external_force", external_force_);
+  in.get("dem/external_torque", external_torque_);
+  in.get("dem/wall_impulse", wall_impulse_);
+  in.get("dem/time", time_);
+  in.get("dem/drift", drift_);
+  in.get("dem/builds", builds_);
+}
+
 void DemSystem::set_external_loads(const std::vector<Vec3>& force,
                                    const std::vector<Vec3>& torque) {
   if (force.size() != spheres_.size() || torque.size() != spheres_.size())

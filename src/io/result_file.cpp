@@ -2,6 +2,7 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -103,9 +104,9 @@ void write_dataset(hid_t parent, const std::string& name, const std::vector<hsiz
   // A name with a path ("boulders/radius") creates its groups.
   Handle links(H5Pcreate(H5P_LINK_CREATE), H5Pclose, "link properties");
   check(H5Pset_create_intermediate_group(links, 1), "intermediate groups");
-  Handle set(H5Dcreate2(parent, name.c_str(), H5T_IEEE_F64LE, space, links, H5P_DEFAULT,
-                        H5P_DEFAULT),
-             H5Dclose, "create " + name);
+  Handle set(
+      H5Dcreate2(parent, name.c_str(), H5T_IEEE_F64LE, space, links, H5P_DEFAULT, H5P_DEFAULT),
+      H5Dclose, "create " + name);
   check(H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name.c_str());
 }
 
@@ -202,6 +203,61 @@ void xdmf_end(std::ostringstream& x, std::filesystem::path h5, const char* exten
   write_atomically(h5, x.str());
 }
 
+// A comma-separated list attribute ("fields") as names.
+std::vector<std::string> read_names(hid_t object, const char* attribute) {
+  std::vector<std::string> result;
+  std::stringstream names(read_string_attribute(object, attribute));
+  for (std::string name; std::getline(names, name, ',');) result.push_back(name);
+  return result;
+}
+
+// Dimensions of the dataset `name` under `parent`.
+std::vector<long> dataset_shape(hid_t parent, const std::string& name) {
+  Handle set(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose, name);
+  Handle space(H5Dget_space(set), H5Sclose, "space");
+  hsize_t dims[H5S_MAX_RANK];
+  const int rank = H5Sget_simple_extent_dims(space, dims, nullptr);
+  return {dims, dims + std::max(rank, 0)};
+}
+
+int components_of(hid_t parent, const std::string& name) {
+  Handle set(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose, name);
+  return H5Aexists(set, "components") > 0
+             ? read_scalar_attribute<int>(set, "components", H5T_NATIVE_INT)
+             : 1;
+}
+
+// The number of snapshot groups /snapshots/0, 1, ... in `file`.
+int snapshot_groups(hid_t file) {
+  Handle group(H5Gopen2(file, "/snapshots", H5P_DEFAULT), H5Gclose, "group /snapshots");
+  H5G_info_t group_info;
+  check(H5Gget_info(group, &group_info), "group info");
+  int count = 0;
+  while (count < static_cast<int>(group_info.nlinks) &&
+         H5Lexists(file, snapshot_group(count).c_str(), H5P_DEFAULT) > 0)
+    ++count;
+  return count;
+}
+
+// Time, step and fields of snapshot `index`; `bodies` (when given) gets its body fields.
+SnapshotInfo read_snapshot_info(hid_t file, int index, std::vector<std::string>* bodies) {
+  const auto name = snapshot_group(index);
+  Handle snap(H5Gopen2(file, name.c_str(), H5P_DEFAULT), H5Gclose, name);
+  SnapshotInfo info{index, read_scalar_attribute<double>(snap, "time", H5T_NATIVE_DOUBLE),
+                    read_scalar_attribute<long>(snap, "step", H5T_NATIVE_LONG),
+                    read_names(snap, "fields")};
+  // The rigid bodies written with the snapshot, as fields "boulders/<name>".
+  if (H5Lexists(snap, bodies_name, H5P_DEFAULT) > 0) {
+    Handle group(H5Gopen2(snap, bodies_name, H5P_DEFAULT), H5Gclose, name + "/boulders");
+    info.fields.push_back(std::string(bodies_name) + "/" + points_name);  // their centres
+    for (const auto& field : read_names(group, "fields")) {
+      info.fields.push_back(std::string(bodies_name) + "/" + field);
+      if (bodies) bodies->push_back(field);
+    }
+  }
+  return info;
+}
+
 }  // namespace
 
 void write_atomically(const std::filesystem::path& path, const std::string& text) {
@@ -228,6 +284,72 @@ ResultFile::ResultFile(const std::filesystem::path& path, const Metadata& metada
   Handle(H5Gcreate2(file_, "/diagnostics", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose,
          "group /diagnostics");
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
+}
+
+ResultFile::ResultFile(const std::filesystem::path& path, Existing) : path_(path) {
+  std::lock_guard lock(hdf5_mutex());
+  file_ = check_id(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), "open " + path.string());
+  try {
+    Handle mesh(H5Gopen2(file_, "/mesh", H5P_DEFAULT), H5Gclose, "group /mesh");
+    topology_ = read_string_attribute(mesh, "topology") == "polyvertex" ? Topology::polyvertex
+                                                                        : Topology::quadrilateral;
+    centring_ = read_string_attribute(mesh, "centring") == "cell" ? Centring::cell : Centring::node;
+    if (topology_ == Topology::quadrilateral) {
+      node_count_ = dataset_shape(mesh, "nodes").front();
+      quad_count_ = dataset_shape(mesh, "quads").front();
+      field_shape_ = dataset_shape(mesh, "x");
+    }
+    const int count = snapshot_groups(file_);
+    for (int index = 0; index < count; ++index) {
+      WrittenSnapshot written{{}, field_shape_, {}, -1, {}, {}};
+      written.info = read_snapshot_info(file_, index, &written.body_fields);
+      Handle snap(H5Gopen2(file_, snapshot_group(index).c_str(), H5P_DEFAULT), H5Gclose,
+                  "snapshot group");
+      if (topology_ == Topology::polyvertex)
+        written.shape = {dataset_shape(snap, points_name).front()};
+      const auto fields = read_names(snap, "fields");
+      for (const auto& field : fields) written.components.push_back(components_of(snap, field));
+      if (H5Lexists(snap, bodies_name, H5P_DEFAULT) > 0) {
+        Handle bodies(H5Gopen2(snap, bodies_name, H5P_DEFAULT), H5Gclose, "boulders");
+        written.body_count = dataset_shape(bodies, points_name).front();
+        for (const auto& field : written.body_fields)
+          written.body_components.push_back(components_of(bodies, field));
+      }
+      written.info.fields = fields;
+      snapshots_.push_back(std::move(written));
+    }
+    if (H5Lexists(file_, "/gauges", H5P_DEFAULT) > 0) {
+      Handle group(H5Gopen2(file_, "/gauges", H5P_DEFAULT), H5Gclose, "group /gauges");
+      H5G_info_t info;
+      check(H5Gget_info(group, &info), "group info");
+      for (hsize_t k = 0; k < info.nlinks; ++k) {
+        char link[1024];
+        check(static_cast<herr_t>(H5Lget_name_by_idx(group, ".", H5_INDEX_CRT_ORDER, H5_ITER_INC, k,
+                                                     link, sizeof link, H5P_DEFAULT)),
+              "gauge name");
+        const std::string name = link;
+        if (name != "time" && name != "step") gauge_names_.push_back(name);
+      }
+      gauge_rows_ = dataset_shape(group, "time").front();
+    }
+  } catch (...) {
+    H5Fclose(file_);
+    throw;
+  }
+  write_xdmf();
+  if (std::any_of(snapshots_.begin(), snapshots_.end(),
+                  [](const WrittenSnapshot& w) { return w.body_count >= 0; }))
+    write_bodies_xdmf();
+}
+
+void ResultFile::copy_to(const std::filesystem::path& target) const {
+  std::lock_guard lock(hdf5_mutex());
+  check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
+  std::error_code ec;
+  std::filesystem::copy_file(path_, target, std::filesystem::copy_options::overwrite_existing, ec);
+  if (ec)
+    throw std::runtime_error("cannot copy " + path_.string() + " to " + target.string() + ": " +
+                             ec.message());
 }
 
 ResultFile::~ResultFile() {
@@ -336,12 +458,10 @@ void ResultFile::write_snapshot_group(
     Handle set(H5Dopen2(group, points_name, H5P_DEFAULT), H5Dclose, points_name);
     write_scalar_attribute(set, "components", H5T_NATIVE_INT, 3);
   }
-  field_units_.clear();
   for (const auto& field : fields) {
     write_field(group, field, {shape.begin(), shape.end()});
     info.fields.push_back(field.name);
     written.components.push_back(field.components);
-    field_units_.push_back(field.units);
   }
   std::string names;
   for (const auto& field : info.fields) names += (names.empty() ? "" : ",") + field;
@@ -432,6 +552,9 @@ void ResultFile::append_gauges(double time, long step, const std::vector<Gauge>&
       Handle set(H5Dopen2(group, g.name.c_str(), H5P_DEFAULT), H5Dclose, g.name);
       write_string_attribute(set, "units", g.units);
     }
+    ++gauge_rows_;
+    // Flushed at once, so that the file on disk is whole whenever the lock is free.
+    check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
     return;
   }
   bool same = gauges.size() == gauge_names_.size();
@@ -441,6 +564,8 @@ void ResultFile::append_gauges(double time, long step, const std::vector<Gauge>&
   append_value(group, "time", time);
   append_value(group, "step", static_cast<double>(step));
   for (const auto& g : gauges) append_value(group, g.name, g.value);
+  ++gauge_rows_;
+  check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
 }
 
 void ResultFile::write_xdmf() const {
@@ -482,37 +607,10 @@ std::vector<SnapshotInfo> list_snapshots(const std::filesystem::path& path) {
   std::lock_guard lock(hdf5_mutex());
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
               "open " + path.string());
-  Handle group(H5Gopen2(file, "/snapshots", H5P_DEFAULT), H5Gclose, "group /snapshots");
-  H5G_info_t group_info;
-  check(H5Gget_info(group, &group_info), "group info");
   std::vector<SnapshotInfo> result;
-  for (int index = 0; index < static_cast<int>(group_info.nlinks); ++index) {
-    const auto name = snapshot_group(index);
-    if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) break;
-    Handle snap(H5Gopen2(file, name.c_str(), H5P_DEFAULT), H5Gclose, name);
-    SnapshotInfo info{index,
-                      read_scalar_attribute<double>(snap, "time", H5T_NATIVE_DOUBLE),
-                      read_scalar_attribute<long>(snap, "step", H5T_NATIVE_LONG),
-                      {}};
-    std::stringstream names(read_string_attribute(snap, "fields"));
-    for (std::string field; std::getline(names, field, ',');) info.fields.push_back(field);
-    // The rigid bodies written with the snapshot, as fields "boulders/<name>".
-    if (H5Lexists(snap, "boulders", H5P_DEFAULT) > 0) {
-      Handle bodies(H5Gopen2(snap, "boulders", H5P_DEFAULT), H5Gclose, name + "/boulders");
-      H5G_info_t bodies_info;
-      check(H5Gget_info(bodies, &bodies_info), "group info");
-      for (hsize_t k = 0; k < bodies_info.nlinks; ++k) {
-        char link[256];
-        if (H5Lget_name_by_idx(bodies, ".", H5_INDEX_CRT_ORDER, H5_ITER_INC, k, link, sizeof link,
-                               H5P_DEFAULT) < 0 &&
-            H5Lget_name_by_idx(bodies, ".", H5_INDEX_NAME, H5_ITER_INC, k, link, sizeof link,
-                               H5P_DEFAULT) < 0)
-          continue;
-        info.fields.push_back(std::string("boulders/") + link);
-      }
-    }
-    result.push_back(std::move(info));
-  }
+  const int count = snapshot_groups(file);
+  for (int index = 0; index < count; ++index)
+    result.push_back(read_snapshot_info(file, index, nullptr));
   return result;
 }
 
@@ -541,45 +639,60 @@ Field read_field(const std::filesystem::path& path, int index, const std::string
   return field;
 }
 
-std::string gauges_csv(const std::filesystem::path& path) {
+std::vector<Series> read_series(const std::filesystem::path& path, const std::string& name) {
   std::lock_guard lock(hdf5_mutex());
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
               "open " + path.string());
-  if (H5Lexists(file, "/gauges", H5P_DEFAULT) <= 0) return "time (s),step\n";
-  Handle group(H5Gopen2(file, "/gauges", H5P_DEFAULT), H5Gclose, "group /gauges");
+  std::vector<Series> series;
+  if (H5Lexists(file, name.c_str(), H5P_DEFAULT) <= 0) return series;
+  Handle group(H5Gopen2(file, name.c_str(), H5P_DEFAULT), H5Gclose, "group " + name);
   H5G_info_t info;
   check(H5Gget_info(group, &info), "group info");
-  std::vector<std::vector<double>> columns;
-  std::string header;
+  // The order of creation where the group tracks it (/gauges), else by name.
+  unsigned flags = 0;
+  {
+    Handle props(H5Gget_create_plist(group), H5Pclose, "group properties");
+    check(H5Pget_link_creation_order(props, &flags), "creation order");
+  }
+  const H5_index_t index = (flags & H5P_CRT_ORDER_TRACKED) ? H5_INDEX_CRT_ORDER : H5_INDEX_NAME;
   for (hsize_t k = 0; k < info.nlinks; ++k) {
     const ssize_t length =
-        H5Lget_name_by_idx(group, ".", H5_INDEX_CRT_ORDER, H5_ITER_INC, k, nullptr, 0, H5P_DEFAULT);
-    std::string name(static_cast<std::size_t>(length), '\0');
-    H5Lget_name_by_idx(group, ".", H5_INDEX_CRT_ORDER, H5_ITER_INC, k, name.data(), name.size() + 1,
+        H5Lget_name_by_idx(group, ".", index, H5_ITER_INC, k, nullptr, 0, H5P_DEFAULT);
+    if (length < 0) fail("name of " + name + " entry " + std::to_string(k));
+    std::string entry(static_cast<std::size_t>(length), '\0');
+    H5Lget_name_by_idx(group, ".", index, H5_ITER_INC, k, entry.data(), entry.size() + 1,
                        H5P_DEFAULT);
-    Handle set(H5Dopen2(group, name.c_str(), H5P_DEFAULT), H5Dclose, name);
-    const std::string units = name == "time"   ? "s"
-                              : name == "step" ? ""
-                                               : read_string_attribute(set, "units");
-    header += (k ? "," : "") + name + (units.empty() ? "" : " (" + units + ")");
+    Handle set(H5Dopen2(group, entry.c_str(), H5P_DEFAULT), H5Dclose, entry);
+    Series s{entry, H5Aexists(set, "units") > 0 ? read_string_attribute(set, "units") : "", {}};
     hsize_t size = 0;
     {
       Handle space(H5Dget_space(set), H5Sclose, "space");
       H5Sget_simple_extent_dims(space, &size, nullptr);
     }
-    std::vector<double> values(size);
+    s.values.resize(size);
     if (size > 0)
-      check(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
-            name.c_str());
-    columns.push_back(std::move(values));
+      check(H5Dread(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, s.values.data()),
+            entry.c_str());
+    series.push_back(std::move(s));
   }
+  return series;
+}
+
+std::string gauges_csv(const std::filesystem::path& path) {
+  const auto columns = read_series(path, "/gauges");
+  if (columns.empty()) return "time (s),step\n";
   std::ostringstream csv;
   csv.precision(17);
-  csv << header << '\n';
-  const std::size_t rows = columns.empty() ? 0 : columns.front().size();
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const auto& [name, units, values] = columns[c];
+    const std::string shown = name == "time" ? "s" : units;
+    csv << (c ? "," : "") << name << (shown.empty() ? "" : " (" + shown + ")");
+  }
+  csv << '\n';
+  const std::size_t rows = columns.front().values.size();
   for (std::size_t r = 0; r < rows; ++r) {
     for (std::size_t c = 0; c < columns.size(); ++c)
-      csv << (c ? "," : "") << (r < columns[c].size() ? columns[c][r] : std::nan(""));
+      csv << (c ? "," : "") << (r < columns[c].values.size() ? columns[c].values[r] : std::nan(""));
     csv << '\n';
   }
   return csv.str();

@@ -4,7 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include "debris/scenario/build.hpp"
@@ -14,6 +15,8 @@
 namespace debris::runtime {
 
 namespace {
+
+using io::write_atomically;
 
 using Clock = std::chrono::steady_clock;
 
@@ -78,6 +81,11 @@ RunLoopOptions loop_options(const v1::Scenario& scenario) {
                    scenario.output_interval(),
                    {scenario.output_times().begin(), scenario.output_times().end()}};
   if (scenario.has_gauge_interval()) o.gauge_interval = scenario.gauge_interval();
+  const auto& c = scenario.checkpoints();
+  o.checkpoints.enabled = !c.has_enabled() || c.enabled();
+  o.checkpoints.interval = c.has_interval() ? c.interval() : 0.1 * scenario.end_time();
+  o.checkpoints.wall_interval = c.has_wall_interval() ? c.wall_interval() : 600.0;
+  o.checkpoints.keep = c.has_keep() ? c.keep() : 2;
   return o;
 }
 
@@ -98,42 +106,77 @@ std::vector<double> output_schedule(const RunLoopOptions& options) {
 }
 
 RunOutcome run_loop(Simulation& simulation, io::ResultFile& result, const RunLoopOptions& options,
-                    RunObserver& observer, std::stop_token stop) {
+                    RunObserver& observer, std::stop_token stop, std::stop_token pause,
+                    const LoopState* resumed) {
   const auto start = Clock::now();
   const auto schedule = output_schedule(options);
   const double tolerance = 1e-9 * options.output_interval;
-  result.write_mesh(simulation.mesh());
+  LoopState loop = resumed ? *resumed : LoopState{};
   // Gauges at t = 0 and then once per gauge interval (the first step at or past each multiple).
   const double gauge_interval =
       options.gauge_interval > 0 ? options.gauge_interval : 0.1 * options.output_interval;
-  double next_gauge = 0.0;
   const auto record_gauges = [&] {
-    if (simulation.time() < next_gauge - tolerance) return;
+    if (simulation.time() < loop.next_gauge - tolerance) return;
     const auto gauges = simulation.gauges();
     if (!gauges.empty()) result.append_gauges(simulation.time(), simulation.step_count(), gauges);
-    next_gauge = (std::floor(simulation.time() / gauge_interval + 1e-9) + 1) * gauge_interval;
+    loop.next_gauge = (std::floor(simulation.time() / gauge_interval + 1e-9) + 1) * gauge_interval;
   };
-  record_gauges();
-  write_snapshot(simulation, result, observer);
-  observer.on_progress(progress_of(simulation, options, start, 0.0));
+  // Checkpoints once either interval has passed since the last (or since the start).
+  const CheckpointOptions& checkpoints = options.checkpoints;
+  const auto next_multiple = [](double t, double interval) {
+    return interval > 0 ? (std::floor(t / interval + 1e-9) + 1) * interval
+                        : std::numeric_limits<double>::infinity();
+  };
+  double next_checkpoint = next_multiple(simulation.time(), checkpoints.interval);
+  auto last_checkpoint = Clock::now();
+  const auto checkpoint = [&] {
+    const CheckpointInfo info = write_checkpoint(checkpoints, simulation, result, loop);
+    next_checkpoint = next_multiple(simulation.time(), checkpoints.interval);
+    last_checkpoint = Clock::now();
+    observer.on_log(LogLevel::info, "checkpoint " + info.directory.filename().string() +
+                                        " at t = " + std::to_string(info.time) + " s");
+  };
+  const auto checkpoint_due = [&] {
+    return checkpoints.enabled && (simulation.time() >= next_checkpoint - tolerance ||
+                                   (checkpoints.wall_interval > 0 &&
+                                    seconds_since(last_checkpoint) >= checkpoints.wall_interval));
+  };
+  // Snapshot k (k >= 1) is written at schedule[k - 1]: a resumed run goes on from the first
+  // output time whose snapshot is not in the restored file.
+  std::size_t first_output = 0;
+  if (resumed) {
+    first_output = static_cast<std::size_t>(std::max(result.snapshot_count() - 1, 0));
+    observer.on_log(LogLevel::info,
+                    "resumed from the checkpoint at t = " + std::to_string(simulation.time()) +
+                        " s, step " + std::to_string(simulation.step_count()));
+  } else {
+    result.write_mesh(simulation.mesh());
+    record_gauges();
+    write_snapshot(simulation, result, observer);
+  }
+  observer.on_progress(progress_of(simulation, options, start, loop.dt));
   auto last_report = Clock::now();
-  double dt = 0.0;
-  bool warned = false, first_step = true;
-  for (const double t_output : schedule) {
+  for (std::size_t k = first_output; k < schedule.size(); ++k) {
+    const double t_output = schedule[k];
     while (simulation.time() < t_output - tolerance) {
       if (stop.stop_requested()) {
         write_snapshot(simulation, result, observer);
-        observer.on_progress(progress_of(simulation, options, start, dt));
+        observer.on_progress(progress_of(simulation, options, start, loop.dt));
         return RunOutcome::cancelled;
       }
-      dt = simulation.stable_time_step();
+      if (pause.stop_requested()) {
+        if (checkpoints.enabled) checkpoint();
+        return RunOutcome::paused;
+      }
+      double dt = simulation.stable_time_step();
       if (!(dt > 0.0) || std::isnan(dt))
         throw std::runtime_error("time step " + std::to_string(dt) + " at step " +
                                  std::to_string(simulation.step_count()) + " is not positive");
       dt = std::min(dt, t_output - simulation.time());
       simulation.advance(dt);
-      if (first_step) report_step_count(simulation, options, dt, observer);
-      first_step = false;
+      loop.dt = dt;
+      if (loop.first_step) report_step_count(simulation, options, dt, observer);
+      loop.first_step = false;
       if (!simulation.state_is_finite()) {
         const std::string problem = simulation.state_problem();
         throw std::runtime_error("the state became non-finite at step " +
@@ -144,32 +187,71 @@ RunOutcome run_loop(Simulation& simulation, io::ResultFile& result, const RunLoo
       record_gauges();
       if (std::chrono::duration<double>(Clock::now() - last_report).count() >=
           options.progress_interval_s) {
-        observer.on_progress(progress_of(simulation, options, start, dt));
-        report_warning(simulation, observer, warned);
+        observer.on_progress(progress_of(simulation, options, start, loop.dt));
+        report_warning(simulation, observer, loop.warned);
         last_report = Clock::now();
       }
+      if (checkpoint_due()) checkpoint();
     }
     write_snapshot(simulation, result, observer);
-    observer.on_progress(progress_of(simulation, options, start, dt));
-    report_warning(simulation, observer, warned);
+    observer.on_progress(progress_of(simulation, options, start, loop.dt));
+    report_warning(simulation, observer, loop.warned);
     last_report = Clock::now();
   }
   return RunOutcome::completed;
 }
 
 RunOutcome run_scenario(const v1::Scenario& scenario, const std::filesystem::path& directory,
-                        const std::string& run_id, RunObserver& observer, std::stop_token stop) {
+                        const std::string& run_id, RunObserver& observer, std::stop_token stop,
+                        std::stop_token pause, bool resumable) {
   std::filesystem::create_directories(directory);
   const auto json = scenario::to_json(scenario);
-  {
-    std::ofstream out(directory / "scenario.json", std::ios::trunc);
-    out << json << '\n';
-    if (!out) throw std::runtime_error("cannot write " + (directory / "scenario.json").string());
-  }
+  write_atomically(directory / "scenario.json", json + '\n');
   auto simulation = scenario::build_simulation(scenario);
   observer.on_log(LogLevel::info, "built " + simulation->summary());
-  io::ResultFile result(directory / "result.h5", {run_id, simulation->summary(), json});
-  return run_loop(*simulation, result, loop_options(scenario), observer, stop);
+  RunLoopOptions options = loop_options(scenario);
+  options.checkpoints.enabled = options.checkpoints.enabled && resumable;
+  options.checkpoints.directory = directory / "checkpoints";
+  options.checkpoints.fingerprint = json;
+  const auto result_path = directory / "result.h5";
+  std::optional<CheckpointInfo> found;
+  if (options.checkpoints.enabled) {
+    std::string skipped;
+    found = find_checkpoint(options.checkpoints, skipped);
+    if (!skipped.empty()) observer.on_log(LogLevel::warning, "checkpoints not used: " + skipped);
+  }
+  std::error_code ec;
+  const auto remove_checkpoints = [&] {
+    std::filesystem::remove_all(options.checkpoints.directory, ec);
+  };
+  std::optional<LoopState> loop;
+  if (found) {
+    try {
+      loop = restore_checkpoint(*found, *simulation, result_path);
+    } catch (const std::exception& e) {
+      observer.on_log(LogLevel::warning, "cannot resume from checkpoint " +
+                                             found->directory.filename().string() + " (" +
+                                             e.what() + "); the run starts again from t = 0");
+      simulation = scenario::build_simulation(scenario);
+    }
+  }
+  if (!loop) remove_checkpoints();
+  try {
+    RunOutcome outcome;
+    if (loop) {
+      io::ResultFile result(result_path, io::ResultFile::Existing{});
+      outcome = run_loop(*simulation, result, options, observer, stop, pause, &*loop);
+    } else {
+      io::ResultFile result(result_path, {run_id, simulation->summary(), json});
+      outcome = run_loop(*simulation, result, options, observer, stop, pause);
+    }
+    // A finished run needs its checkpoints no more.
+    if (outcome != RunOutcome::paused) remove_checkpoints();
+    return outcome;
+  } catch (...) {
+    remove_checkpoints();  // a failed run is not resumed
+    throw;
+  }
 }
 
 }  // namespace debris::runtime

@@ -434,8 +434,8 @@ void check_particles(Checker& c, const v1::ParticlesModel& m) {
   // Below a micrometre no debris flow is resolved, and ratios such as length / dx overflow.
   const bool dx_ok = std::isfinite(dx) && dx >= 1e-6;
   if (!dx_ok)
-    c.fail("particles.spacing", "is required: a positive number of at least 1e-6 (m), got " +
-                                    number(dx));
+    c.fail("particles.spacing",
+           "is required: a positive number of at least 1e-6 (m), got " + number(dx));
   const bool domain_ok = check_box(c, "particles.domain", m.domain(), m.has_domain());
   if (m.has_gravity()) finite_vector(c, "particles.gravity", m.gravity());
   check_sph_numerics(c, m.numerics());
@@ -648,6 +648,12 @@ std::vector<FieldError> validate_scenario(const v1::Scenario& s) {
       c.fail("gauge_interval", "gives more than 1e6 gauge records for end_time " +
                                    number(s.end_time()) + ": use a longer interval");
   }
+  const auto& checkpoints = s.checkpoints();
+  if (checkpoints.has_interval()) c.positive("checkpoints.interval", checkpoints.interval());
+  if (checkpoints.has_wall_interval())
+    c.positive("checkpoints.wall_interval", checkpoints.wall_interval());
+  if (checkpoints.has_keep() && (checkpoints.keep() < 1 || checkpoints.keep() > 100))
+    c.fail("checkpoints.keep", "must be from 1 to 100, got " + std::to_string(checkpoints.keep()));
   if (s.has_particles()) {
     check_particles(c, s.particles());
     return c.errors;

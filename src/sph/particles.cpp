@@ -2,6 +2,7 @@
 #include "debris/sph/particles.hpp"
 
 #include <cstddef>
+#include <stdexcept>
 
 namespace debris::sph {
 namespace {
@@ -44,6 +45,25 @@ std::size_t capacity_bytes(const std::vector<T>& a) {
 }
 
 }  // namespace
+
+void ParticleSet::save(io::CheckpointWriter& out, const std::string& prefix) const {
+  int k = 0;
+  for_each_particle_array(*this, [&](const auto& a) { out.put(prefix + std::to_string(k++), a); });
+  out.put(prefix + "arrays", k);
+}
+
+void ParticleSet::load(const io::CheckpointReader& in, const std::string& prefix) {
+  int arrays = 0;
+  for_each_particle_array(*this, [&](const auto&) { ++arrays; });
+  if (in.value<int>(prefix + "arrays") != arrays)
+    throw std::runtime_error("checkpoint: the particle set has another layout (another build)");
+  int k = 0;
+  for_each_particle_array(*this, [&](auto& a) { in.get(prefix + std::to_string(k++), a); });
+  const std::size_t n = x.size();
+  for_each_particle_array(*this, [&](const auto& a) {
+    if (a.size() != n) throw std::runtime_error("checkpoint: particle arrays differ in size");
+  });
+}
 
 void ParticleSet::resize(std::size_t n) {
   for_each_particle_array(*this, [n](auto& a) { a.resize(n); });

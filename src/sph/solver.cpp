@@ -425,6 +425,53 @@ void ParticleSolver::advance(double dt) {
   ++steps_;
 }
 
+void ParticleSolver::save_state(io::CheckpointWriter& out) const {
+  fluid_.save(out, "fluid/");
+  out.put("fluid/cell_start", fluid_cells_.start);
+  out.put("sph/time", time_);
+  out.put("sph/last_dt", last_dt_);
+  out.put("sph/drift", drift_);
+  out.put("sph/steps", steps_);
+  out.put("sph/sorts", sorts_);
+  out.put("sph/removed_count", removed_count_);
+  out.put("sph/removed_mass", removed_mass_);
+  out.put("sph/fluid_wall_impulse", fluid_wall_impulse_);
+  out.put("sph/boulders", static_cast<long>(dem_ ? dem_->spheres().size() : 0));
+  if (!dem_) return;
+  dem_->save_state(out);
+  out.put("sph/dem_steps", dem_steps_);
+  out.put("sph/boulder_acceleration", boulder_acceleration_);
+  out.put("sph/boulder_angular_acceleration", boulder_angular_acceleration_);
+}
+
+void ParticleSolver::load_state(const io::CheckpointReader& in) {
+  const long boulders = dem_ ? static_cast<long>(dem_->spheres().size()) : 0;
+  if (in.value<long>("sph/boulders") != boulders)
+    throw std::runtime_error("checkpoint: " + std::to_string(in.value<long>("sph/boulders")) +
+                             " boulders, this scenario has " + std::to_string(boulders));
+  fluid_.load(in, "fluid/");
+  in.get("fluid/cell_start", fluid_cells_.start);
+  if (fluid_cells_.start.size() != static_cast<std::size_t>(grid_.cell_count()) + 1)
+    throw std::runtime_error("checkpoint: the neighbour grid differs from this scenario's");
+  in.get("sph/time", time_);
+  in.get("sph/last_dt", last_dt_);
+  in.get("sph/drift", drift_);
+  in.get("sph/steps", steps_);
+  in.get("sph/sorts", sorts_);
+  in.get("sph/removed_count", removed_count_);
+  in.get("sph/removed_mass", removed_mass_);
+  in.get("sph/fluid_wall_impulse", fluid_wall_impulse_);
+  if (dem_) {
+    dem_->load_state(in);
+    in.get("sph/dem_steps", dem_steps_);
+    in.get("sph/boulder_acceleration", boulder_acceleration_);
+    in.get("sph/boulder_angular_acceleration", boulder_angular_acceleration_);
+    place_boulder_markers(0.0);
+  }
+  // The end of advance(): the forces of this state (drift_ is below the sort threshold there).
+  evaluate_forces();
+}
+
 void ParticleSolver::set_velocity(const std::vector<double>& vx, const std::vector<double>& vy,
                                   const std::vector<double>& vz) {
   if (vx.size() != fluid_.size() || vy.size() != fluid_.size() || vz.size() != fluid_.size()) {

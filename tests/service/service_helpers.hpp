@@ -1,10 +1,13 @@
 #pragma once
 // Scenarios and small helpers shared by the service tests.
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "client.hpp"
 #include "debris/scenario/load.hpp"
@@ -41,6 +44,19 @@ inline grpc::StatusCode code_of(const std::function<void()>& call) {
     return e.code();
   }
   return grpc::StatusCode::OK;
+}
+
+// Polls the run until it has finished (SUCCEEDED, FAILED or CANCELLED); throws after `limit`.
+inline v1::Run wait_final(client::Client& c, const std::string& id,
+                          std::chrono::seconds limit = std::chrono::seconds(120)) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < deadline) {
+    auto run = c.get(id);
+    if (run.state() == v1::SUCCEEDED || run.state() == v1::FAILED || run.state() == v1::CANCELLED)
+      return run;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  throw std::runtime_error("run " + id + " did not finish in time");
 }
 
 inline std::string read_text(const std::filesystem::path& path) {

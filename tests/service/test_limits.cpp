@@ -27,10 +27,7 @@ std::pair<grpc::StatusCode, std::string> failure(const std::function<void()>& ca
   return {grpc::StatusCode::OK, ""};
 }
 
-v1::Run wait_final(client::Client& c, const std::string& id) {
-  c.watch(id, 0, [](const v1::RunEvent&) { return true; });
-  return c.get(id);
-}
+using test_support::wait_final;
 
 }  // namespace
 

@@ -26,16 +26,7 @@ v1::Scenario small() { return test_support::flume(108, 6, 0.5); }
 // Several seconds of work on one thread.
 v1::Scenario slow() { return test_support::flume(432, 72, 1.5); }
 
-v1::Run wait_final(client::Client& c, const std::string& id, std::chrono::seconds limit = 120s) {
-  const auto deadline = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < deadline) {
-    auto run = c.get(id);
-    if (run.state() == v1::SUCCEEDED || run.state() == v1::FAILED || run.state() == v1::CANCELLED)
-      return run;
-    std::this_thread::sleep_for(50ms);
-  }
-  throw std::runtime_error("run " + id + " did not finish in time");
-}
+using test_support::wait_final;
 
 // Blocks until the run reports progress beyond step 0.
 void wait_running(client::Client& c, const std::string& id) {

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "debris/dem/contact_geometry.hpp"
 #include "debris/dem/system.hpp"
@@ -284,4 +285,37 @@ TEST(DemTerrainMesh, HaloSurfaceIsTheTerrain) {
     }
   }
   EXPECT_THROW(terrain_triangles(*bed, 0, 1, 0, 1, 1e-4, halo, 0), std::invalid_argument);
+}
+
+TEST(DemSystem, ACheckpointContinuesBitForBit) {
+  // A pile half-way to rest (contacts sliding, tangential and rolling springs loaded): saved,
+  // loaded into a system built the same way, both go on and agree to the bit, contact history
+  // included; without the history they would not.
+  DemSystem first = box_of_spheres(3, NormalModel::linear);
+  const double dt = first.stable_time_step();
+  while (first.time() < 0.4) first.advance(dt);
+  ASSERT_GT(first.contact_count(), 10);
+  debris::io::CheckpointWriter out;
+  first.save_state(out);
+  const auto path = std::filesystem::temp_directory_path() / "debris_dem_checkpoint.ckpt";
+  out.write(path);
+  DemSystem second = box_of_spheres(3, NormalModel::linear);
+  second.load_state(debris::io::CheckpointReader(path));
+  for (int k = 0; k < 2000; ++k) {
+    first.advance(dt);
+    second.advance(dt);
+  }
+  const auto bits = [](const std::vector<Vec3>& v) {
+    std::vector<double> values;
+    for (const auto& x : v) values.insert(values.end(), {x[0], x[1], x[2]});
+    return values;
+  };
+  EXPECT_EQ(bits(first.spheres().position), bits(second.spheres().position));
+  EXPECT_EQ(bits(first.spheres().angular_velocity), bits(second.spheres().angular_velocity));
+  EXPECT_EQ(first.elastic_energy(), second.elastic_energy());
+  EXPECT_EQ(first.pair_list_builds(), second.pair_list_builds());
+  // Another pile does not load it.
+  DemSystem small = box_of_spheres(2, NormalModel::linear);
+  EXPECT_THROW(small.load_state(debris::io::CheckpointReader(path)), std::runtime_error);
+  std::filesystem::remove(path);
 }

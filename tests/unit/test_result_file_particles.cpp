@@ -397,6 +397,16 @@ class FakeSimulation : public runtime::Simulation {
     return {{"depth", "m", {time_}}};
   }
   bool state_is_finite() const override { return true; }
+  void save_state(io::CheckpointWriter& out) const override {
+    out.put("time", time_);
+    out.put("steps", steps_);
+    out.put("particles", particles_);
+  }
+  void load_state(const io::CheckpointReader& in) override {
+    in.get("time", time_);
+    in.get("steps", steps_);
+    in.get("particles", particles_);
+  }
 
   mutable int mesh_calls = 0;
 

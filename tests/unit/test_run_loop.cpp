@@ -57,6 +57,14 @@ class WarningSimulation final : public debris::runtime::Simulation {
   }
   std::vector<debris::runtime::Field> fields() const override { return {{"h", "m", {1.0}}}; }
   bool state_is_finite() const override { return true; }
+  void save_state(debris::io::CheckpointWriter& out) const override {
+    out.put("time", time_);
+    out.put("steps", steps_);
+  }
+  void load_state(const debris::io::CheckpointReader& in) override {
+    in.get("time", time_);
+    in.get("steps", steps_);
+  }
   std::string state_warning() const override {
     return (time_ >= 0.2 - 1e-9 && time_ < 0.4 - 1e-9) || time_ >= 0.7 - 1e-9 ? "too fast" : "";
   }

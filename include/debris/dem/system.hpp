@@ -12,6 +12,7 @@
 
 #include "debris/dem/bodies.hpp"
 #include "debris/dem/contact_model.hpp"
+#include "debris/io/checkpoint.hpp"
 
 namespace debris::dem {
 
@@ -102,6 +103,11 @@ class DemSystem {
   std::size_t wall_count() const {
     return walls_.planes.size() + walls_.triangles.size() + walls_.segments.size();
   }
+  // Checkpoint entries "dem/...": the spheres, pair list, contact histories and last loads, the
+  // held external loads, drift and time; load_state restores them into a system built from
+  // the same configuration (std::runtime_error when the sphere count differs).
+  void save_state(io::CheckpointWriter& out) const;
+  void load_state(const io::CheckpointReader& in);
 
  private:
   struct Pair {

@@ -47,6 +47,11 @@ class ResultFile {
  public:
   // Creates (or truncates) `path`; the XDMF sidecar is path with extension .xdmf.
   ResultFile(const std::filesystem::path& path, const Metadata& metadata);
+  // Opens an existing result file to go on writing it (a run resumed from a checkpoint): its
+  // mesh, snapshots and gauges are read back, the XDMF sidecars written again. Throws
+  // std::runtime_error when it cannot be opened or is not a result file.
+  struct Existing {};
+  ResultFile(const std::filesystem::path& path, Existing);
   ~ResultFile();
   ResultFile(const ResultFile&) = delete;
   ResultFile& operator=(const ResultFile&) = delete;
@@ -71,8 +76,13 @@ class ResultFile {
                       const BodySet* bodies = nullptr);
   // Appends one row of gauges to /gauges: a dataset per gauge (with its units) beside "time"
   // and "step", in the order of the first row, which later rows must repeat (std::logic_error
-  // otherwise, nothing written). Flushed with the next snapshot.
+  // otherwise, nothing written). Flushed.
   void append_gauges(double time, long step, const std::vector<Gauge>& gauges);
+  // Rows of /gauges written so far.
+  long gauge_rows() const { return gauge_rows_; }
+  // Flushes and copies the file, as it now is, to `target` (a checkpoint's copy); the copy is
+  // a consistent file. Throws std::runtime_error (e.g. no space left on device).
+  void copy_to(const std::filesystem::path& target) const;
   int snapshot_count() const { return static_cast<int>(snapshots_.size()); }
   Topology topology() const { return topology_; }
   const std::filesystem::path& path() const { return path_; }
@@ -106,14 +116,13 @@ class ResultFile {
   Centring centring_ = Centring::cell;
   std::vector<long> field_shape_;
   std::vector<WrittenSnapshot> snapshots_;
-  std::vector<std::string> field_units_;
-  std::vector<std::string> diagnostic_names_;
   std::vector<std::string> gauge_names_;
+  long gauge_rows_ = 0;
 };
 
 // Reading back (used by the daemon's ReadSnapshot and by tests).
-// SnapshotInfo::fields lists the fields only, not a polyvertex snapshot's "points" nor its
-// bodies (read_field(path, index, "boulders/radius", shape) reads those).
+// SnapshotInfo::fields lists the fields, then the bodies' datasets as "boulders/points",
+// "boulders/<field>" (read_field reads them), but not a polyvertex snapshot's "points".
 std::vector<SnapshotInfo> list_snapshots(const std::filesystem::path& path);
 // Values and shape of one dataset of one snapshot, as stored: (rows, columns) of a cell
 // field, {n} or {n, 3} of a particle field, {n, 3} of "points" (a polyvertex snapshot's
@@ -122,6 +131,14 @@ std::vector<SnapshotInfo> list_snapshots(const std::filesystem::path& path);
 // exist.
 Field read_field(const std::filesystem::path& path, int index, const std::string& name,
                  std::vector<long>& shape);
+// A time series group of a result file ("/diagnostics" or "/gauges"): its datasets ("time",
+// "step", then the named values, in the order recorded where the file keeps it), each with its
+// units ("" where none were written). Empty when the group does not exist.
+struct Series {
+  std::string name, units;
+  std::vector<double> values;
+};
+std::vector<Series> read_series(const std::filesystem::path& path, const std::string& group);
 // The gauges of a result file as CSV: a header "time (s),step,<name> (<units>),..." in the
 // order they were recorded, then one comma-separated row per record (17 significant digits).
 // Empty header-only text when the run recorded none.

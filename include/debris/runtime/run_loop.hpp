@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "debris/io/result_file.hpp"
+#include "debris/runtime/checkpoints.hpp"
 #include "debris/runtime/simulation.hpp"
 
 namespace debris::v1 {
@@ -41,7 +42,9 @@ class RunObserver {
   virtual void on_log(LogLevel, const std::string&) {}
 };
 
-enum class RunOutcome { completed, cancelled };
+// cancelled: stopped for good, with a last snapshot; paused: stopped with a checkpoint (when
+// checkpoints are on) to continue later.
+enum class RunOutcome { completed, cancelled, paused };
 
 struct RunLoopOptions {
   double end_time = 0.0;
@@ -51,6 +54,7 @@ struct RunLoopOptions {
   // Simulated time between gauge records (at t = 0, then after the first step at or past each
   // multiple); 0: output_interval / 10.
   double gauge_interval = 0.0;
+  CheckpointOptions checkpoints = {};  // off by default
 };
 
 // End time and output cadence of a scenario.
@@ -60,12 +64,18 @@ RunLoopOptions loop_options(const v1::Scenario& scenario);
 // output_times, and end_time.
 std::vector<double> output_schedule(const RunLoopOptions& options);
 
-// Throws std::runtime_error when the state stops being finite.
+// Throws std::runtime_error when the state stops being finite. `stop` cancels (a last snapshot
+// is written); `pause` stops with a checkpoint. `resumed`: the loop state of the checkpoint the
+// simulation and the result file were restored from (nothing is written again up to it).
 RunOutcome run_loop(Simulation& simulation, io::ResultFile& result, const RunLoopOptions& options,
-                    RunObserver& observer, std::stop_token stop);
+                    RunObserver& observer, std::stop_token stop, std::stop_token pause = {},
+                    const LoopState* resumed = nullptr);
 
-// The whole run in `directory`: scenario.json, result.h5 and result.xdmf.
+// The whole run in `directory`: scenario.json, result.h5 and result.xdmf. A `resumable` run
+// (the daemon's) also writes checkpoints/ as its scenario says (removed once it has finished)
+// and, when its folder holds a checkpoint of this scenario, continues from the newest one.
 RunOutcome run_scenario(const v1::Scenario& scenario, const std::filesystem::path& directory,
-                        const std::string& run_id, RunObserver& observer, std::stop_token stop);
+                        const std::string& run_id, RunObserver& observer, std::stop_token stop,
+                        std::stop_token pause = {}, bool resumable = false);
 
 }  // namespace debris::runtime

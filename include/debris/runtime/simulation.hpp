@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include "debris/io/checkpoint.hpp"
 #include "debris/io/mesh.hpp"
 #include "debris/io/result_file.hpp"
 
@@ -34,6 +35,12 @@ class Simulation {
   virtual std::vector<io::Gauge> gauges() const { return {}; }
   // Rigid bodies to write with each snapshot (the DEM boulders); none by default.
   virtual io::BodySet bodies() const { return {}; }
+  // Checkpoints: everything the rest of the run depends on (state, time, step count, the
+  // time-step controller's memory, contact history, particle order), so that a simulation built
+  // from the same scenario continues bit for bit after load_state. load_state throws
+  // std::runtime_error when the checkpoint does not fit this simulation (naming what differs).
+  virtual void save_state(io::CheckpointWriter& out) const = 0;
+  virtual void load_state(const io::CheckpointReader& in) = 0;
   // False once any state value is NaN or infinite (or otherwise unphysical, e.g. a density
   // <= 0).
   virtual bool state_is_finite() const = 0;

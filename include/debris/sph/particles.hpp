@@ -3,7 +3,10 @@
 // quantity, all in the same order, so that the pair loops stream through memory. The order is
 // the cell order of the neighbour grid (neighbour_grid.hpp), refreshed by `permute`.
 #include <cstdint>
+#include <string>
 #include <vector>
+
+#include "debris/io/checkpoint.hpp"
 
 namespace debris::sph {
 
@@ -43,6 +46,10 @@ struct ParticleSet {
   std::size_t remove_flagged();
   // Bytes held by the arrays (capacity), for the memory figure.
   std::size_t bytes() const;
+  // Every array, in its current order, as checkpoint entries <prefix><k>; load replaces them
+  // (std::runtime_error when the entries do not form a particle set of this build).
+  void save(io::CheckpointWriter& out, const std::string& prefix) const;
+  void load(const io::CheckpointReader& in, const std::string& prefix);
 };
 
 // Boundary markers of fixed walls (Adami et al. 2012; section 5): positions, the wall's rigid

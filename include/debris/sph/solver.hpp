@@ -63,6 +63,11 @@ class ParticleSolver final : public runtime::Simulation {
   // position and velocity); the boulders' energies; per wall the force of the fluid (the
   // reactions on its markers) and of the boulders; tracked particles' positions.
   std::vector<io::Gauge> gauges() const override;
+  // The fluid in its current order with its cell ranges, the boulders' DEM state, and the
+  // integrator's and sort's memory; after load_state the wall and boulder markers and every
+  // force are evaluated again from that state, as the step that wrote it left them.
+  void save_state(io::CheckpointWriter& out) const override;
+  void load_state(const io::CheckpointReader& in) override;
   // False at a NaN or infinite position, velocity or density, or a density <= 0.
   bool state_is_finite() const override;
   // The first such particle: its id, position and the offending value.

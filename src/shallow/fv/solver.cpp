@@ -150,6 +150,14 @@ void FiniteVolumeSolver::set_state(const std::vector<double>& h, const std::vect
   state_.hv = hv;
 }
 
+void FiniteVolumeSolver::save_state(io::CheckpointWriter& out) const {
+  shallow::save_state(out, state_.h, state_.hu, state_.hv, time_, steps_, outflow_);
+}
+
+void FiniteVolumeSolver::load_state(const io::CheckpointReader& in) {
+  shallow::load_state(in, {state_.h, state_.hu, state_.hv, time_, steps_, outflow_});
+}
+
 // ---- reconstruction ---------------------------------------------------------------------
 
 FiniteVolumeSolver::Side FiniteVolumeSolver::side(const Conserved& q, const Slopes& s, int c,

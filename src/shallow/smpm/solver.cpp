@@ -176,6 +176,18 @@ void SpectralSolver::set_state(const std::vector<double>& h, const std::vector<d
   state_.hv = hv;
 }
 
+void SpectralSolver::save_state(io::CheckpointWriter& out) const {
+  shallow::save_state(out, state_.h, state_.hu, state_.hv, time_, steps_, outflow_);
+  out.put("smpm/negative_means", negative_means_);
+  out.put("smpm/shock_filtered", shocked_count_);
+}
+
+void SpectralSolver::load_state(const io::CheckpointReader& in) {
+  shallow::load_state(in, {state_.h, state_.hu, state_.hv, time_, steps_, outflow_});
+  in.get("smpm/negative_means", negative_means_);
+  in.get("smpm/shock_filtered", shocked_count_);
+}
+
 // ---- geometry of the faces -----------------------------------------------------------------
 
 SpectralSolver::FaceInfo SpectralSolver::face(int e, int f) const {

@@ -25,6 +25,8 @@ class FiniteVolumeSolver final : public runtime::Simulation {
   runtime::Diagnostics diagnostics() const override;
   io::Mesh mesh() const override;
   std::vector<runtime::Field> fields() const override;
+  void save_state(io::CheckpointWriter& out) const override;
+  void load_state(const io::CheckpointReader& in) override;
   bool state_is_finite() const override;
 
   int cells_x() const { return nx_; }

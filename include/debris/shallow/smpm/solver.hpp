@@ -34,6 +34,8 @@ class SpectralSolver final : public runtime::Simulation {
   runtime::Diagnostics diagnostics() const override;
   io::Mesh mesh() const override;
   std::vector<runtime::Field> fields() const override;
+  void save_state(io::CheckpointWriter& out) const override;
+  void load_state(const io::CheckpointReader& in) override;
   bool state_is_finite() const override;
 
   const Config& config() const { return config_; }

@@ -1,0 +1,110 @@
+// kill -9 of the daemon in the middle of a run, for each model: restarted, the daemon resumes
+// the run from its newest checkpoint, and the result equals an uninterrupted run's bit for bit
+// (the same thread count); the events go on with the next sequence numbers and every snapshot
+// is announced once.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <set>
+#include <thread>
+
+#include "../unit/result_compare.hpp"
+#include "client.hpp"
+#include "daemon_process.hpp"
+#include "debris/runtime/run_loop.hpp"
+#include "service_helpers.hpp"
+
+using namespace debris;
+namespace fs = std::filesystem;
+
+namespace {
+
+// True once the run's folder holds a whole checkpoint.
+bool has_checkpoint(const fs::path& run_dir) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(run_dir / "checkpoints", ec))
+    if (entry.is_directory() && entry.path().extension().empty()) return true;
+  return false;
+}
+
+void kill_and_resume(v1::Scenario scenario, const std::string& name) {
+  const auto dir = test_support::fresh_dir("resume_" + name);
+  scenario.mutable_checkpoints()->set_interval(scenario.end_time() / 8);
+  // The uninterrupted run, on one thread like the daemon's.
+  omp_set_num_threads(1);
+  runtime::RunObserver quiet;
+  std::stop_source never;
+  ASSERT_EQ(runtime::run_scenario(scenario, dir / "local", "local", quiet, never.get_token()),
+            runtime::RunOutcome::completed);
+
+  auto daemon = std::make_unique<test_support::DaemonProcess>(dir / "data");
+  std::string id;
+  fs::path run_dir;
+  {
+    client::Client c(daemon->address());
+    const auto run = c.submit(scenario);
+    id = run.id();
+    run_dir = run.result_dir();
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (!has_checkpoint(run_dir) && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ASSERT_TRUE(has_checkpoint(run_dir)) << "no checkpoint within 120 s";
+    ASSERT_NE(c.get(id).state(), v1::SUCCEEDED) << "the run ended before the kill: make it longer";
+  }
+  daemon->kill_hard();
+  daemon = std::make_unique<test_support::DaemonProcess>(dir / "data");
+  client::Client c(daemon->address());
+  const auto run = test_support::wait_final(c, id, std::chrono::seconds(300));
+  ASSERT_EQ(run.state(), v1::SUCCEEDED) << run.message();
+  EXPECT_EQ(run.attempts(), 2);
+  test_support::expect_same_results(dir / "local/result.h5", run_dir / "result.h5");
+  EXPECT_FALSE(fs::exists(run_dir / "checkpoints")) << "a finished run keeps no checkpoints";
+
+  // The event log: numbered 1, 2, ... without a gap or a repeat across the kill; each snapshot
+  // announced once, in order; the resumption told.
+  long seq = 0;
+  std::vector<int> snapshots;
+  bool resumed = false;
+  c.watch(id, 0, [&](const v1::RunEvent& e) {
+    if (e.seq() > 0) {
+      EXPECT_EQ(e.seq(), seq + 1);
+      seq = e.seq();
+    }
+    if (e.has_snapshot()) snapshots.push_back(e.snapshot().index());
+    if (e.has_log()) resumed |= e.log().text().rfind("resumed from the checkpoint", 0) == 0;
+    return true;
+  });
+  EXPECT_EQ(seq, run.last_event_seq());
+  std::vector<int> expected(io::list_snapshots(run_dir / "result.h5").size());
+  for (std::size_t k = 0; k < expected.size(); ++k) expected[k] = static_cast<int>(k);
+  EXPECT_EQ(snapshots, expected);
+  EXPECT_TRUE(resumed);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+
+TEST(Resume, FiniteVolumeRunResumesBitForBitAfterKill9) {
+  kill_and_resume(test_support::flume(216, 36, 1.5, 6), "fv");
+}
+
+TEST(Resume, SpectralRunResumesBitForBitAfterKill9) {
+  auto s = test_support::example("flume_smpm.json", 0.6);
+  s.set_output_interval(0.1);
+  auto* smpm = s.mutable_shallow()->mutable_numerics()->mutable_smpm();
+  smpm->set_subdomains_x(36);
+  smpm->set_subdomains_y(6);
+  kill_and_resume(s, "smpm");
+}
+
+TEST(Resume, ParticleRunWithBouldersResumesBitForBitAfterKill9) {
+  // Coarser than the example (dx = 1.5 cm; the boulders still span 4 dx), so that each of the
+  // two runs takes some 15 s.
+  auto s = test_support::example("dam_break_boulders.json", 0.08);
+  s.set_output_interval(0.02);
+  s.mutable_particles()->set_spacing(0.015);
+  kill_and_resume(s, "sph_dem");
+}
