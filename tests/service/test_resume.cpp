@@ -6,6 +6,7 @@
 #include <omp.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <set>
@@ -107,4 +108,49 @@ TEST(Resume, ParticleRunWithBouldersResumesBitForBitAfterKill9) {
   s.set_output_interval(0.02);
   s.mutable_particles()->set_spacing(0.015);
   kill_and_resume(s, "sph_dem");
+}
+
+TEST(Resume, ResultsFetchedDuringARunAreAlwaysWholeFiles) {
+  // A particle run with boulders: snapshots, gauge records between them and checkpoints. Every
+  // result file fetched while it runs opens, lists its snapshots and reads its gauges; so does
+  // every checkpoint's copy.
+  const auto dir = test_support::fresh_dir("resume_fetch");
+  auto s = test_support::example("dam_break_boulders.json", 0.06);
+  s.set_output_interval(0.01);
+  s.set_gauge_interval(0.0005);
+  s.mutable_particles()->set_spacing(0.015);
+  s.mutable_checkpoints()->set_interval(0.01);
+  test_support::DaemonProcess daemon(dir / "data");
+  client::Client c(daemon.address());
+  const auto run = c.submit(s);
+  std::size_t fetched = 0, last_snapshots = 0, checkpoint_copies = 0;
+  while (c.get(run.id()).state() != v1::SUCCEEDED) {
+    ASSERT_NE(c.get(run.id()).state(), v1::FAILED) << c.get(run.id()).message();
+    const auto file = dir / "fetched.h5";
+    if (test_support::code_of([&] { c.download_result(run.id(), file); }) != grpc::StatusCode::OK)
+      continue;  // not written yet
+    const auto snapshots = io::list_snapshots(file);
+    EXPECT_GE(snapshots.size(), last_snapshots);
+    last_snapshots = snapshots.size();
+    const auto gauges = io::read_series(file, "/gauges");
+    for (const auto& g : gauges) EXPECT_EQ(g.values.size(), gauges.front().values.size());
+    ++fetched;
+    std::error_code ec;
+    for (const auto& entry :
+         fs::directory_iterator(fs::path(run.result_dir()) / "checkpoints", ec)) {
+      if (entry.path().extension() == ".partial") continue;
+      try {
+        EXPECT_GE(io::list_snapshots(entry.path() / "result.h5").size(), 1u);
+        ++checkpoint_copies;
+      } catch (const std::runtime_error& e) {
+        // Removed by the rotation after it was listed: fine; anything else is not.
+        EXPECT_FALSE(fs::exists(entry.path())) << e.what();
+      }
+    }
+  }
+  std::printf("fetched %zu result files and read %zu checkpoint copies during the run\n", fetched,
+              checkpoint_copies);
+  EXPECT_GE(fetched, 3u) << "the run ended before the fetches could overlap it";
+  EXPECT_GT(checkpoint_copies, 0u);
+  fs::remove_all(dir);
 }
