@@ -13,6 +13,7 @@ namespace fs = std::filesystem;
 constexpr const char* state_file = "state.ckpt";
 constexpr const char* result_copy = "result.h5";
 constexpr const char* partial_suffix = ".partial";
+constexpr const char* removed_suffix = ".removed";
 
 // Checkpoint folders are named by the step count, zero-padded, so that names sort by step.
 std::string checkpoint_name(long step) {
@@ -40,10 +41,11 @@ std::vector<fs::path> checkpoint_folders(const fs::path& directory) {
 CheckpointInfo write_checkpoint(const CheckpointOptions& options, const Simulation& simulation,
                                 const io::ResultFile& result, const LoopState& loop) {
   fs::create_directories(options.directory);
-  // Leftovers of a checkpoint that failed half-way.
+  // Leftovers of a checkpoint that failed half-way, or of a removal cut short.
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(options.directory, ec))
-    if (entry.path().extension() == partial_suffix) fs::remove_all(entry.path(), ec);
+    if (entry.path().extension() == partial_suffix || entry.path().extension() == removed_suffix)
+      fs::remove_all(entry.path(), ec);
   const CheckpointInfo info{options.directory / checkpoint_name(simulation.step_count()),
                             simulation.time(), simulation.step_count()};
   if (!fs::exists(info.directory)) {
@@ -66,8 +68,14 @@ CheckpointInfo write_checkpoint(const CheckpointOptions& options, const Simulati
     fs::rename(partial, info.directory);
   }
   const auto folders = checkpoint_folders(options.directory);
-  for (std::size_t k = static_cast<std::size_t>(std::max(options.keep, 1)); k < folders.size(); ++k)
-    fs::remove_all(folders[k], ec);
+  // An old checkpoint is renamed first, so that it vanishes whole for readers.
+  for (std::size_t k = static_cast<std::size_t>(std::max(options.keep, 1)); k < folders.size();
+       ++k) {
+    fs::path removed = folders[k];
+    removed += removed_suffix;
+    fs::rename(folders[k], removed, ec);
+    fs::remove_all(ec ? folders[k] : removed, ec);
+  }
   return info;
 }
 

@@ -138,12 +138,12 @@ TEST(Resume, ResultsFetchedDuringARunAreAlwaysWholeFiles) {
     std::error_code ec;
     for (const auto& entry :
          fs::directory_iterator(fs::path(run.result_dir()) / "checkpoints", ec)) {
-      if (entry.path().extension() == ".partial") continue;
+      if (!entry.path().extension().empty()) continue;  // .partial or .removed
       try {
         EXPECT_GE(io::list_snapshots(entry.path() / "result.h5").size(), 1u);
         ++checkpoint_copies;
       } catch (const std::runtime_error& e) {
-        // Removed by the rotation after it was listed: fine; anything else is not.
+        // Renamed away by the rotation after it was listed: fine; anything else is not.
         EXPECT_FALSE(fs::exists(entry.path())) << e.what();
       }
     }

@@ -38,7 +38,8 @@ struct CheckpointInfo {
 };
 
 // Writes the checkpoint of the current state (named by the step count; one of that step that
-// exists already is kept), then removes all but the newest options.keep. Throws
+// exists already is kept), then removes all but the newest options.keep (each renamed to
+// ".removed" first, so that it vanishes whole). Throws
 // std::runtime_error (e.g. no space left on device); a failed checkpoint leaves only a
 // .partial folder, which the next write removes.
 CheckpointInfo write_checkpoint(const CheckpointOptions& options, const Simulation& simulation,
