@@ -332,7 +332,7 @@ void DemSystem::build_pairs() {
     pair_entry_[fill[pairs_[p].i]++] = static_cast<long>(2 * p);
     if (pairs_[p].j < n) pair_entry_[fill[pairs_[p].j]++] = static_cast<long>(2 * p + 1);
   }
-  drift_ = 0;
+  built_at_ = spheres_.position;
   ++builds_;
 }
 
@@ -442,15 +442,16 @@ void DemSystem::advance(double dt) {
   if (config_.record_wall_impulse) wall_impulse_ += (0.5 * dt) * wall_force_on_spheres();
   first_half_step(spheres_, dt);
   const long n = static_cast<long>(spheres_.size());
-  double v2 = 0;
-#pragma omp parallel for schedule(static) reduction(max : v2) if (n > 1024)
+  double moved2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : moved2) if (n > 1024)
   for (long i = 0; i < n; ++i) {
     wrap(spheres_.position[i]);
-    v2 = std::max(v2, dot(spheres_.velocity[i], spheres_.velocity[i]));
+    const Vec3 d = separation(spheres_.position[i], built_at_[i]);
+    moved2 = std::max(moved2, dot(d, d));
   }
-  // Rebuild once any sphere may have moved half the skin since the last build.
-  drift_ += std::sqrt(v2) * dt;
-  if (drift_ > 0.5 * skin_) build_pairs();
+  // Rebuild once a sphere has moved half the skin since the last build: two spheres then
+  // approached by less than the skin, so no pair left out can touch (Verlet lists).
+  if (4 * moved2 > skin_ * skin_) build_pairs();
   compute_loads(dt);
   if (config_.record_wall_impulse) wall_impulse_ += (0.5 * dt) * wall_force_on_spheres();
   second_half_step(spheres_, dt);
@@ -491,7 +492,7 @@ void DemSystem::save_state(io::CheckpointWriter& out) const {
   out.put("dem/external_torque", external_torque_);
   out.put("dem/wall_impulse", wall_impulse_);
   out.put("dem/time", time_);
-  out.put("dem/drift", drift_);
+  out.put("dem/built_at", built_at_);
   out.put("dem/builds", builds_);
 }
 
@@ -514,7 +515,7 @@ void DemSystem::load_state(const io::CheckpointReader& in) {
   in.get("dem/external_torque", external_torque_);
   in.get("dem/wall_impulse", wall_impulse_);
   in.get("dem/time", time_);
-  in.get("dem/drift", drift_);
+  in.get("dem/built_at", built_at_);
   in.get("dem/builds", builds_);
 }
 

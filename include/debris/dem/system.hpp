@@ -104,8 +104,9 @@ class DemSystem {
     return walls_.planes.size() + walls_.triangles.size() + walls_.segments.size();
   }
   // Checkpoint entries "dem/...": the spheres, pair list, contact histories and last loads, the
-  // held external loads, drift and time; load_state restores them into a system built from
-  // the same configuration (std::runtime_error when the sphere count differs).
+  // held external loads, the positions of the last pair-list build and time; load_state restores
+  // them into a system built from the same configuration (std::runtime_error when the sphere count
+  // differs).
   void save_state(io::CheckpointWriter& out) const;
   void load_state(const io::CheckpointReader& in);
 
@@ -129,7 +130,8 @@ class DemSystem {
   // Per pair: a triangle contact that the one-contact-per-surface rule drops this step.
   std::vector<unsigned char> suppressed_;
   void suppress_duplicate_triangle_contacts();
-  double dt_ = 0, time_ = 0, skin_ = 0, drift_ = 0;
+  double dt_ = 0, time_ = 0, skin_ = 0;
+  std::vector<Vec3> built_at_;  // the positions at the last pair-list build
   long builds_ = 0;
   // The candidate pairs, sorted by (i, j), with their constants, histories and last loads.
   std::vector<Pair> pairs_;
