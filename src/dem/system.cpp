@@ -386,7 +386,17 @@ void DemSystem::compute_loads(double dt) {
 #pragma omp parallel for schedule(static) if (pairs > 2048)
   for (long p = 0; p < pairs; ++p) {
     const Pair& pair = pairs_[p];
-    const auto g = any_suppressed && suppressed_[p] ? std::nullopt : geometry(pair);
+    std::optional<ContactGeometry> g;
+    if (pair.j < static_cast<std::uint32_t>(n)) {
+      // Two spheres (most candidates): those apart are told by the distance alone.
+      const Vec3 d = separation(spheres_.position[pair.i], spheres_.position[pair.j]);
+      const double reach = spheres_.radius[pair.i] + spheres_.radius[pair.j];
+      if (dot(d, d) < reach * reach)
+        g = sphere_sphere(spheres_.position[pair.i], spheres_.radius[pair.i],
+                          spheres_.position[pair.i] - d, spheres_.radius[pair.j]);
+    } else if (!(any_suppressed && suppressed_[p])) {
+      g = geometry(pair);
+    }
     if (!g) {  // a contact that has ended forgets its history
       if (touching_[p]) {
         history_[p] = {};
