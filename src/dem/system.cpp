@@ -159,6 +159,13 @@ PairConstants DemSystem::constants(std::uint32_t i, std::uint32_t j) const {
   return c;
 }
 
+std::optional<ContactGeometry> DemSystem::sphere_pair(const Pair& pair) const {
+  // The partner's image next to sphere i.
+  const Vec3& xi = spheres_.position[pair.i];
+  const Vec3 xj = xi - separation(xi, spheres_.position[pair.j]);
+  return sphere_sphere(xi, spheres_.radius[pair.i], xj, spheres_.radius[pair.j]);
+}
+
 std::optional<ContactGeometry> DemSystem::geometry(const Pair& pair) const {
   const std::size_t n = spheres_.size();
   const Vec3& xi = spheres_.position[pair.i];
@@ -178,9 +185,7 @@ std::optional<ContactGeometry> DemSystem::geometry(const Pair& pair) const {
     const SegmentWall& w = walls_.segments[k - walls_.triangles.size()];
     return sphere_feature(xi, r, closest_point_on_segment(xi, w.a, w.b), w.halo);
   }
-  // The partner's image next to sphere i.
-  const Vec3 xj = xi - separation(xi, spheres_.position[pair.j]);
-  return sphere_sphere(xi, spheres_.radius[pair.i], xj, spheres_.radius[pair.j]);
+  return sphere_pair(pair);
 }
 
 void DemSystem::build_pairs() {
@@ -386,17 +391,10 @@ void DemSystem::compute_loads(double dt) {
 #pragma omp parallel for schedule(static) if (pairs > 2048)
   for (long p = 0; p < pairs; ++p) {
     const Pair& pair = pairs_[p];
-    std::optional<ContactGeometry> g;
-    if (pair.j < static_cast<std::uint32_t>(n)) {
-      // Two spheres (most candidates): those apart are told by the distance alone.
-      const Vec3 d = separation(spheres_.position[pair.i], spheres_.position[pair.j]);
-      const double reach = spheres_.radius[pair.i] + spheres_.radius[pair.j];
-      if (dot(d, d) < reach * reach)
-        g = sphere_sphere(spheres_.position[pair.i], spheres_.radius[pair.i],
-                          spheres_.position[pair.i] - d, spheres_.radius[pair.j]);
-    } else if (!(any_suppressed && suppressed_[p])) {
-      g = geometry(pair);
-    }
+    // Two spheres (most candidates) through the inlined sphere_pair, walls through geometry.
+    const auto g = pair.j < static_cast<std::uint32_t>(n) ? sphere_pair(pair)
+                   : any_suppressed && suppressed_[p]     ? std::nullopt
+                                                          : geometry(pair);
     if (!g) {  // a contact that has ended forgets its history
       if (touching_[p]) {
         history_[p] = {};

@@ -330,7 +330,6 @@ ResultFile::ResultFile(const std::filesystem::path& path, Existing) : path_(path
         const std::string name = link;
         if (name != "time" && name != "step") gauge_names_.push_back(name);
       }
-      gauge_rows_ = dataset_shape(group, "time").front();
     }
   } catch (...) {
     H5Fclose(file_);
@@ -552,7 +551,6 @@ void ResultFile::append_gauges(double time, long step, const std::vector<Gauge>&
       Handle set(H5Dopen2(group, g.name.c_str(), H5P_DEFAULT), H5Dclose, g.name);
       write_string_attribute(set, "units", g.units);
     }
-    ++gauge_rows_;
     // Flushed at once, so that the file on disk is whole whenever the lock is free.
     check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
     return;
@@ -564,7 +562,6 @@ void ResultFile::append_gauges(double time, long step, const std::vector<Gauge>&
   append_value(group, "time", time);
   append_value(group, "step", static_cast<double>(step));
   for (const auto& g : gauges) append_value(group, g.name, g.value);
-  ++gauge_rows_;
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
 }
 

@@ -60,8 +60,6 @@ CheckpointInfo write_checkpoint(const CheckpointOptions& options, const Simulati
     out.put("loop/dt", loop.dt);
     out.put("loop/warned", loop.warned);
     out.put("loop/first_step", loop.first_step);
-    out.put("loop/snapshots", result.snapshot_count());
-    out.put("loop/gauge_rows", result.gauge_rows());
     simulation.save_state(out);
     result.copy_to(partial / result_copy);
     out.write(partial / state_file);

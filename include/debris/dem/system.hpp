@@ -121,6 +121,8 @@ class DemSystem {
   // The pair's constants: the model's (base_) with the pair's m_e, R* and G_n.
   PairConstants constants(std::uint32_t i, std::uint32_t j) const;
   std::optional<ContactGeometry> geometry(const Pair& pair) const;
+  // Two spheres (pair.j < number of spheres); defined beside the pair loop, which inlines it.
+  [[gnu::always_inline]] inline std::optional<ContactGeometry> sphere_pair(const Pair& pair) const;
 
   DemConfig config_;
   SphereSet spheres_;

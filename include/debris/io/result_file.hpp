@@ -78,8 +78,6 @@ class ResultFile {
   // and "step", in the order of the first row, which later rows must repeat (std::logic_error
   // otherwise, nothing written). Flushed.
   void append_gauges(double time, long step, const std::vector<Gauge>& gauges);
-  // Rows of /gauges written so far.
-  long gauge_rows() const { return gauge_rows_; }
   // Flushes and copies the file, as it now is, to `target` (a checkpoint's copy); the copy is
   // a consistent file. Throws std::runtime_error (e.g. no space left on device).
   void copy_to(const std::filesystem::path& target) const;
@@ -117,7 +115,6 @@ class ResultFile {
   std::vector<long> field_shape_;
   std::vector<WrittenSnapshot> snapshots_;
   std::vector<std::string> gauge_names_;
-  long gauge_rows_ = 0;
 };
 
 // Reading back (used by the daemon's ReadSnapshot and by tests).
