@@ -116,6 +116,8 @@ shallow::SmpmConfig smpm_config(const v1::SmpmNumerics& n) {
   if (n.has_shock_filter_strength()) s.strength = n.shock_filter_strength();
   if (n.has_shock_sensor_threshold()) s.threshold = n.shock_sensor_threshold();
   if (n.has_shock_sensor_width()) s.width = n.shock_sensor_width();
+  if (n.has_subcell()) c.subcell.enabled = n.subcell();
+  if (n.has_subcell_max_blend()) c.subcell.max_blend = n.subcell_max_blend();
   c.integrator = n.time_integrator() == v1::SmpmNumerics::SSP_RK3
                      ? shallow::TimeIntegrator::ssp_rk3
                      : shallow::TimeIntegrator::ssp_rk43;

@@ -124,6 +124,8 @@ void check_grid(Checker& c, const v1::ShallowModel& m, const terrain::AsciiGrid&
       c.range(sf + ".shock_sensor_threshold", n.shock_sensor_threshold(), -16, 0, true, false);
     if (n.has_shock_sensor_width())
       c.range(sf + ".shock_sensor_width", n.shock_sensor_width(), 0, 8, true, false);
+    if (n.has_subcell_max_blend())
+      c.range(sf + ".subcell_max_blend", n.subcell_max_blend(), 0, 1, false, false);
     if (m.terrain().has_raster())
       c.fail("shallow.numerics.solver",
              "SMPM runs on the plane and the flume; use FINITE_VOLUME "

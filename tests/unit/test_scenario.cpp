@@ -185,3 +185,21 @@ TEST(Scenario, SmpmShockFilterIsReadAndChecked) {
   EXPECT_EQ(c.smpm.shock_filter.order, 2);  // default
   EXPECT_EQ(c.smpm.shock_filter.width, 1.0);
 }
+
+TEST(Scenario, SmpmSubcellBlendingIsOnByDefaultAndChecked) {
+  auto s = scenario::load_scenario_file(examples / "flume_smpm.json");
+  auto* smpm = s.mutable_shallow()->mutable_numerics()->mutable_smpm();
+  EXPECT_FALSE(smpm->has_subcell());
+  shallow::Config c = scenario::shallow_config(s.shallow());
+  EXPECT_TRUE(c.smpm.subcell.enabled);
+  EXPECT_EQ(c.smpm.subcell.max_blend, 0.5);
+  smpm->set_subcell_max_blend(1.5);
+  EXPECT_EQ(first_error(s).rfind("shallow.numerics.smpm.subcell_max_blend", 0), 0u)
+      << first_error(s);
+  smpm->set_subcell_max_blend(0.25);
+  smpm->set_subcell(false);
+  EXPECT_EQ(first_error(s), "");
+  c = scenario::shallow_config(s.shallow());
+  EXPECT_FALSE(c.smpm.subcell.enabled);
+  EXPECT_EQ(c.smpm.subcell.max_blend, 0.25);
+}

@@ -146,7 +146,9 @@ TEST(SmpmThreads, BitwiseIdenticalForOneAndTwoThreads) {
     omp_set_num_threads(t + 1);
     shallow::smpm::SpectralSolver s(
         cylinder_config(4, BoundaryType::no_slip_wall, shallow::EarthPressureMode::active_passive));
-    run_sim_to(s, 0.1);
+    long blended = 0;
+    run_sim_to(s, 0.1, [&] { blended += s.subcell_blended_count(); });
+    EXPECT_GT(blended, 0);  // the subcell blending (on by default) is part of what is compared
     h[t] = s.depth();
     hu[t] = s.momentum_x();
     hv[t] = s.momentum_y();

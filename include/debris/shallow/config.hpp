@@ -45,6 +45,13 @@ struct ShockFilterConfig {
   double width = 1.0;       // kappa
 };
 
+// Subcell finite-volume blending of the SMPM (smpm/subcell.hpp): alpha = 1 in subdomains
+// holding a wet/dry front, a modal indicator capped at max_blend elsewhere.
+struct SubcellConfig {
+  bool enabled = true;
+  double max_blend = 0.5;  // alpha_max of the modal indicator (Hennemann et al. 2021)
+};
+
 // The spectral multidomain penalty discretisation (physics/depth-integrated.md section 4).
 struct SmpmConfig {
   int order = 8;                   // polynomial degree N (2..16)
@@ -54,6 +61,7 @@ struct SmpmConfig {
   double filter_strength = 36.84;  // alpha = -ln(1e-16)
   bool interfacial_averaging = false;
   ShockFilterConfig shock_filter;
+  SubcellConfig subcell;
   TimeIntegrator integrator = TimeIntegrator::ssp_rk43;
 };
 

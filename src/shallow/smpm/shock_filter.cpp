@@ -1,6 +1,7 @@
 // The SMPM shock filter (see the header).
 #include "debris/shallow/smpm/shock_filter.hpp"
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -15,18 +16,12 @@ using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMa
 
 double modal_decay_indicator(const Eigen::MatrixXd& projection, const double* values,
                              int first_mode) {
-  const Eigen::Index n1 = projection.rows();
-  const Eigen::Map<const Eigen::MatrixXd> q(values, n1, n1);
-  const Small along_x = projection * q;
-  const Small modes = along_x * projection.transpose();  // q_kl = (M Q M^T)_kl
+  std::array<double, 17> shells{};
+  modal_shell_energies(projection, values, shells.data());
   double upper = 0, total = 0;
-  for (Eigen::Index l = 0; l < n1; ++l) {
-    for (Eigen::Index k = 0; k < n1; ++k) {
-      // ||P_k P_l||^2 = (2/(2k+1)) (2/(2l+1))
-      const double e = modes(k, l) * modes(k, l) * (2.0 / (2 * k + 1)) * (2.0 / (2 * l + 1));
-      total += e;
-      if (k >= first_mode || l >= first_mode) upper += e;
-    }
+  for (Eigen::Index m = 0; m < projection.rows(); ++m) {
+    total += shells[m];
+    if (m >= first_mode) upper += shells[m];
   }
   if (!(upper > 0) || !(total > 0)) return -std::numeric_limits<double>::infinity();
   return std::log10(upper / total);  // Persson & Peraire 2006, eq. 7

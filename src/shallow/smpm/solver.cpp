@@ -35,6 +35,8 @@ const Config& validated(const Config& c) {
   if (s.subdomains_x < 1 || s.subdomains_y < 1)
     invalid("subdomains_x and subdomains_y must be >= 1");
   if (!(s.filter_order >= 1)) invalid("filter_order must be >= 1");
+  if (s.subcell.enabled && !(s.subcell.max_blend >= 0 && s.subcell.max_blend <= 1))
+    invalid("subcell max_blend must lie in [0, 1]");
   if (!(s.filter_strength >= 0) || !std::isfinite(s.filter_strength)) {
     invalid("filter_strength must be finite and >= 0");
   }
@@ -109,6 +111,11 @@ SpectralSolver::SpectralSolver(const Config& config)
   if (config_.smpm.shock_filter.enabled) {
     shock_filter_ = std::make_unique<ShockFilter>(basis_, config_.smpm.shock_filter);
   }
+  if (config_.smpm.subcell.enabled) {
+    subcell_ = std::make_unique<SubcellIndicator>(basis_, config_.dry_depth,
+                                                  config_.smpm.subcell.max_blend);
+    raw_blend_.assign(subdomain_count(), 0.0);
+  }
   weights2_.resize(n2_);
   for (int j = 0; j < n1_; ++j) {
     for (int i = 0; i < n1_; ++i) weights2_[j * n1_ + i] = basis_.weights[i] * basis_.weights[j];
@@ -130,6 +137,9 @@ SpectralSolver::SpectralSolver(const Config& config)
   outflow_rate_.assign(subdomain_count(), 0.0);
   negative_.assign(subdomain_count(), 0);
   shocked_.assign(subdomain_count(), 0);
+  blended_.assign(subdomain_count(), 0);
+  blend_.assign(subdomain_count(), 0.0);
+  if (subcell_) face_flux_.assign(static_cast<std::size_t>(subdomain_count()) * 4 * n1_, Flux{});
 
   const terrain::Surface& surface = *config_.surface;
   const double grav = config_.gravity;
@@ -180,12 +190,14 @@ void SpectralSolver::save_state(io::CheckpointWriter& out) const {
   shallow::save_state(out, state_.h, state_.hu, state_.hv, time_, steps_, outflow_);
   out.put("smpm/negative_means", negative_means_);
   out.put("smpm/shock_filtered", shocked_count_);
+  out.put("smpm/subcell_blended", blended_count_);
 }
 
 void SpectralSolver::load_state(const io::CheckpointReader& in) {
   shallow::load_state(in, {state_.h, state_.hu, state_.hv, time_, steps_, outflow_});
   in.get("smpm/negative_means", negative_means_);
   in.get("smpm/shock_filtered", shocked_count_);
+  in.get("smpm/subcell_blended", blended_count_);
 }
 
 // ---- geometry of the faces -----------------------------------------------------------------
@@ -339,6 +351,7 @@ void SpectralSolver::face_penalties(const Conserved& q, int e) {
       } else {
         numerical = boundary_flux(in, f_in, fi.boundary, fi.normal, fi.axis, beta_);
       }
+      if (subcell_) face_flux_[(static_cast<std::size_t>(e) * 4 + f) * n1_ + t] = numerical;
       const Flux p = face_penalty(numerical, f_in, fi.normal, tau);
       rate_.h[own] += p.h;
       rate_.hu[own] += p.hu;
@@ -350,13 +363,81 @@ void SpectralSolver::face_penalties(const Conserved& q, int e) {
   outflow_rate_[e] = outflow;
 }
 
+void SpectralSolver::blending_pass(const Conserved& q) {
+  const int subdomains = subdomain_count();
+#pragma omp for schedule(static)
+  for (int e = 0; e < subdomains; ++e)
+    raw_blend_[e] = subcell_->blending_factor(&q.h[index(e, 0, 0)]);
+    // alpha = max(alpha, alpha_neighbour / 2) over the face neighbours (Hennemann et al. 2021,
+    // section 4.1): the blend does not switch off abruptly next to a troubled subdomain.
+#pragma omp for schedule(static)
+  for (int e = 0; e < subdomains; ++e) {
+    double alpha = raw_blend_[e];
+    for (int f = 0; f < 4; ++f) {
+      const int neighbour = face(e, f).neighbour;
+      if (neighbour >= 0) alpha = std::max(alpha, 0.5 * raw_blend_[neighbour]);
+    }
+    blend_[e] = alpha;
+  }
+}
+
+void SpectralSolver::blend_subcells(const Conserved& q, int e, double delta_t) {
+  const long base = index(e, 0, 0);
+  double alpha = blend_[e];
+  // The forward-Euler sub-step q + Delta L_SMPM leaves some depth negative: blend at least as
+  // far towards L_FV as keeps every node >= 0 (after Rueda-Ramirez & Gassner 2021, "A subcell
+  // finite volume positivity-preserving limiter for DGSEM discretizations of the Euler
+  // equations", section 3); Delta = 0 asks for the a-priori alpha only.
+  bool negative = false;
+  for (long c = base; c < base + n2_ && delta_t > 0; ++c) {
+    negative = negative || q.h[c] + delta_t * rate_.h[c] < 0;
+  }
+  if (!(alpha > 0) && !negative) return;
+  const int ex = e % sub_x_, ey = e / sub_x_;
+  const double sx = 2.0 / (faces_x_[ex + 1] - faces_x_[ex]);
+  const double sy = 2.0 / (faces_y_[ey + 1] - faces_y_[ey]);
+  std::array<double, 17 * 17> fv_h, fv_hu, fv_hv;
+  const SubdomainNodes nodes{n1_,       &q.h[base], &q.hu[base], &q.hv[base], &u_[base],
+                             &v_[base], &k_[base],  &g_z_[base], &g_x_[base]};
+  subcell_rates(nodes, basis_, sx, sy, beta_, h_dry_,
+                &face_flux_[static_cast<std::size_t>(e) * 4 * n1_], fv_h.data(), fv_hu.data(),
+                fv_hv.data());
+  if (negative) {
+    for (int c = 0; c < n2_; ++c) {
+      // h(alpha) = h_SMPM + alpha (h_FV - h_SMPM) >= 0 where h_SMPM < 0 <= h_FV.
+      const double h_smpm = q.h[base + c] + delta_t * rate_.h[base + c];
+      const double h_fv = q.h[base + c] + delta_t * fv_h[c];
+      if (h_smpm < 0 && h_fv > h_smpm) alpha = std::max(alpha, -h_smpm / (h_fv - h_smpm));
+    }
+    alpha = std::min(alpha, 1.0);
+  }
+  blend_[e] = alpha;
+  blended_[e] = 1;
+  // dQ/dt = (1 - alpha) L_SMPM + alpha L_FV (Hennemann et al. 2021, section 3).
+  for (int c = 0; c < n2_; ++c) {
+    rate_.h[base + c] = (1.0 - alpha) * rate_.h[base + c] + alpha * fv_h[c];
+    rate_.hu[base + c] = (1.0 - alpha) * rate_.hu[base + c] + alpha * fv_hu[c];
+    rate_.hv[base + c] = (1.0 - alpha) * rate_.hv[base + c] + alpha * fv_hv[c];
+  }
+}
+
+void SpectralSolver::rhs_pass(Conserved& q) {
+  // Inside a parallel region: the volume terms, then the blending factors (subcell only); the
+  // caller follows with the face penalties and the blend per subdomain.
+  volume_pass(q);
+  if (subcell_) blending_pass(q);
+}
+
 void SpectralSolver::evaluate_rhs() {
   const int subdomains = subdomain_count();
 #pragma omp parallel
   {
-    volume_pass(state_);
+    rhs_pass(state_);
 #pragma omp for schedule(static)
-    for (int e = 0; e < subdomains; ++e) face_penalties(state_, e);
+    for (int e = 0; e < subdomains; ++e) {
+      face_penalties(state_, e);
+      if (subcell_) blend_subcells(state_, e, 0.0);
+    }
   }
 }
 
@@ -417,11 +498,12 @@ double SpectralSolver::euler_substep(Conserved& from, Conserved& to, Stage stage
   const int subdomains = subdomain_count();
 #pragma omp parallel
   {
-    volume_pass(from);
+    rhs_pass(from);
     // Each subdomain gathers its neighbours' face values: no scatter, no race.
 #pragma omp for schedule(static)
     for (int e = 0; e < subdomains; ++e) {
       face_penalties(from, e);
+      if (subcell_) blend_subcells(from, e, stage.c * dt);
       euler_update(from, to, e, stage, dt);
     }
   }
@@ -461,7 +543,10 @@ void SpectralSolver::end_of_step() {
   {
 #pragma omp for schedule(static)
     for (int e = 0; e < subdomains; ++e) {
-      filter_subdomain(state_, e);
+      // A blended subdomain has the finite-volume part's dissipation; filtering its
+      // positivity-preserving state again would bring back the negative depths that the
+      // limiter then contracts towards the mean (measured on Ritter: L1 0.0035 instead of 0.0026).
+      if (!blended_[e]) filter_subdomain(state_, e);
       if (shock) shock_filter_subdomain(state_, e);
     }
     if (averaging) {
@@ -515,6 +600,11 @@ void SpectralSolver::advance(double dt) {
   }
   shocked_count_ = 0;
   for (unsigned char flag : shocked_) shocked_count_ += flag;
+  blended_count_ = 0;
+  for (unsigned char& flag : blended_) {
+    blended_count_ += flag;
+    flag = 0;
+  }
   time_ += dt;
   ++steps_;
 }
@@ -616,6 +706,7 @@ runtime::Diagnostics SpectralSolver::diagnostics() const {
           {"max_speed", std::sqrt(max_speed2)},
           {"kinetic_energy", 0.5 * config_.density * sum_ke},
           {"shock_filtered", static_cast<double>(shocked_count_)},
+          {"subcell_blended", static_cast<double>(blended_count_)},
           {"front_x", front}};
 }
 

@@ -37,4 +37,10 @@ void filter_block(const double* filt, const double* filt_t, int n1, double* valu
 // The same for a filter matrix built by filter_matrix (any N; for tests and tools).
 void filter_subdomain(const Eigen::MatrixXd& filt, double* values);
 
+// The L2 energy of one subdomain's nodal values (i fastest) per mode shell:
+// shells[m] = sum_{max(k,l) = m} q_kl^2 g_k g_l, m = 0..N, with q = M Q M^T the Legendre
+// coefficients and g_k = 2/(2k+1) = ||P_k||^2 (the modal analysis of Persson & Peraire 2006,
+// AIAA 2006-112, section 3, in tensor form). Allocation-free; `shells` holds N + 1 values.
+void modal_shell_energies(const Eigen::MatrixXd& projection, const double* values, double* shells);
+
 }  // namespace debris::shallow::smpm

@@ -4,8 +4,8 @@
 // (N+1)^2 tensor LGL nodes each, strong-form collocation with Rusanov face penalties
 // tau = (2/L)/w_0, exponential modal filter, mean-preserving positivity limiter, limited
 // Coulomb friction, SSP-RK(4,3) or SSP-RK3 time stepping, velocities desingularised at
-// near-dry nodes (Kurganov & Petrova 2007; velocity.hpp) and an optional shock filter
-// (shock_filter.hpp).
+// near-dry nodes (Kurganov & Petrova 2007; velocity.hpp), an optional shock filter
+// (shock_filter.hpp) and optional subcell finite-volume blending (subcell.hpp).
 #include <Eigen/Core>
 #include <memory>
 #include <string>
@@ -17,6 +17,7 @@
 #include "debris/shallow/smpm/lgl.hpp"
 #include "debris/shallow/smpm/penalty.hpp"
 #include "debris/shallow/smpm/shock_filter.hpp"
+#include "debris/shallow/smpm/subcell.hpp"
 
 namespace debris::shallow::smpm {
 
@@ -72,6 +73,10 @@ class SpectralSolver final : public runtime::Simulation {
   long negative_mean_count() const { return negative_means_; }
   // Subdomains the shock filter touched in the last step (0 when it is off).
   long shock_filtered_count() const { return shocked_count_; }
+  // Subdomains the subcell blending touched (alpha > 0 in some sub-step) in the last step.
+  long subcell_blended_count() const { return blended_count_; }
+  // The blending factor alpha of each subdomain in the last sub-step (0 when blending is off).
+  const std::vector<double>& blending_factors() const { return blend_; }
 
   // Benchmark and test hooks on the current state, each allocation-free: one evaluation of
   // L(q) (velocities, div, k, volume terms, sources, face penalties; the result in rate_*();
@@ -115,6 +120,9 @@ class SpectralSolver final : public runtime::Simulation {
   template <int N1>
   void volume_terms(Conserved& q, int e);
   void volume_pass(Conserved& q);
+  void blending_pass(const Conserved& q);
+  void blend_subcells(const Conserved& q, int e, double delta_t);
+  void rhs_pass(Conserved& q);
   void face_penalties(const Conserved& q, int e);
   void euler_update(const Conserved& from, Conserved& to, int e, Stage stage, double dt);
   void limit_subdomain(Conserved& q, int e);
@@ -153,12 +161,17 @@ class SpectralSolver final : public runtime::Simulation {
   std::vector<unsigned char> negative_;        // per subdomain: limiter met a negative mean
   std::vector<unsigned char> shocked_;         // per subdomain: the shock filter fired this step
   std::unique_ptr<ShockFilter> shock_filter_;  // null when off
+  std::unique_ptr<SubcellIndicator> subcell_;  // null when off
+  std::vector<double> raw_blend_, blend_;      // per subdomain: alpha before / after smoothing
+  std::vector<Flux> face_flux_;                // per subdomain, face, node: F*_n (subcell only)
+  std::vector<unsigned char> blended_;         // per subdomain: alpha > 0 in this step
 
   double time_ = 0;
   long steps_ = 0;
   double outflow_ = 0;
   long negative_means_ = 0;
   long shocked_count_ = 0;
+  long blended_count_ = 0;
 };
 
 }  // namespace debris::shallow::smpm

@@ -1,0 +1,54 @@
+#pragma once
+// Subcell finite-volume blending of the SMPM (after Hennemann, Rueda-Ramirez, Hindenlang &
+// Gassner 2021, J. Comput. Phys. 426:109935, sections 3-4): in a troubled subdomain
+//   dQ/dt = (1 - alpha) L_SMPM(Q) + alpha L_FV(Q),
+// L_FV a finite-volume scheme on the (N+1)^2 LGL subcells. Subcell i spans the weight w_i of
+// [-1, 1] (its faces at -1 + w_0 + ... + w_{i-1}); neighbouring subcells are coupled by the
+// HLLC flux of section 5 between minmod-limited linear reconstructions of h, u, v (second
+// order), and the subdomain's faces carry the same numerical fluxes as the SMPM penalties. Both
+// parts change sum_ij w_i w_j Q_ij only through those face fluxes, so the blend conserves mass
+// for every alpha. The solver raises alpha in each sub-step as far as every depth needs to stay
+// >= 0 (after Rueda-Ramirez & Gassner 2021, arXiv:2102.06017), and does not filter a blended
+// subdomain; the mean-preserving limiter stays behind both as the backstop.
+#include <Eigen/Core>
+
+#include "debris/shallow/equations.hpp"
+#include "debris/shallow/smpm/lgl.hpp"
+
+namespace debris::shallow::smpm {
+
+// One subdomain's node arrays ((N+1)^2 values each, i fastest) as the subcell scheme reads them.
+struct SubdomainNodes {
+  int n1 = 0;  // N + 1
+  const double *h = nullptr, *hu = nullptr, *hv = nullptr;
+  const double *u = nullptr, *v = nullptr;  // velocities (0 where dry)
+  const double *k = nullptr, *g_z = nullptr, *g_x = nullptr;
+};
+
+// L_FV of one subdomain, source g_x h included (section 4.1): subcell (i, j) changes by
+// -(2/L_x) (F_out,east + F_out,west) / w_i - (2/L_y) (G_out,north + G_out,south) / w_j + S, the
+// fluxes along each subcell face's outward normal. face_flux[f (N+1) + t] is the numerical flux
+// along the outward normal at node t of face f (0 west, 1 east, 2 south, 3 north), as the face
+// penalties computed it. sx = 2/L_x, sy = 2/L_y. Writes (N+1)^2 values to each rate array.
+void subcell_rates(const SubdomainNodes& q, const LglBasis& basis, double sx, double sy,
+                   double beta, double h_dry, const Flux* face_flux, double* rate_h,
+                   double* rate_hu, double* rate_hv);
+
+// The blending factor of one subdomain from its depth h (Hennemann et al. 2021, section 4.1):
+// alpha = 1 where the subdomain holds a wet/dry front (some node below h_dry, some at or above);
+// elsewhere, with E the larger of the shares of the mode shell N in the shells 0..N and of the
+// shell N-1 in 0..N-1 (modal_shell_energies), T = 0.5 10^(-1.8 (N+1)^(1/4)) and
+// s = ln((1 - 1e-4) / 1e-4), alpha = 1 / (1 + exp(-(s/T)(E - T))), set to 0 below 1e-3 and
+// capped at max_blend.
+class SubcellIndicator {
+ public:
+  SubcellIndicator(const LglBasis& basis, double h_dry, double max_blend);
+  double blending_factor(const double* h) const;
+
+ private:
+  int order_;
+  double h_dry_, max_blend_, threshold_, sharpness_;
+  Eigen::MatrixXd projection_;
+};
+
+}  // namespace debris::shallow::smpm
