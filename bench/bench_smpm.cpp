@@ -3,7 +3,8 @@
 // dissertation's 108 x 18 subdomains (157,464 nodes) of the default flume with a wet
 // dam-break state and the regularised k, after a few steps; plus the end-of-step filter, the
 // positivity limiter and one friction update per step, and one full SSP-RK(4,3) step.
-// Argument: OpenMP threads.
+// Arguments: OpenMP threads, and for the right-hand side and the step the subcell blending
+// (1, the default; 0 off).
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
@@ -18,8 +19,9 @@
 namespace {
 using namespace debris;
 
-shallow::Config flume_dam_break() {
+shallow::Config flume_dam_break(bool subcell) {
   shallow::Config c = bench::wet_flume();
+  c.smpm.subcell.enabled = subcell;
   c.smpm.order = 8;
   c.smpm.subdomains_x = 108;
   c.smpm.subdomains_y = 18;
@@ -27,27 +29,30 @@ shallow::Config flume_dam_break() {
   return c;
 }
 
-// One developed solver shared by all benchmarks (construction and warm-up run once).
-shallow::smpm::SpectralSolver& solver() {
-  static std::unique_ptr<shallow::smpm::SpectralSolver> s = [] {
-    auto p = std::make_unique<shallow::smpm::SpectralSolver>(flume_dam_break());
-    for (int n = 0; n < 10; ++n) p->advance(p->stable_time_step());  // develop the flow
-    return p;
-  }();
-  return *s;
+// One developed solver per setting shared by all benchmarks (built and warmed up once).
+shallow::smpm::SpectralSolver& solver(bool subcell) {
+  static std::unique_ptr<shallow::smpm::SpectralSolver> s[2];
+  if (!s[subcell]) {
+    s[subcell] = std::make_unique<shallow::smpm::SpectralSolver>(flume_dam_break(subcell));
+    for (int n = 0; n < 10; ++n) s[subcell]->advance(s[subcell]->stable_time_step());
+  }
+  return *s[subcell];
 }
 
 template <typename Work>
 void run(benchmark::State& state, Work work) {
   const int saved = omp_get_max_threads();
   omp_set_num_threads(static_cast<int>(state.range(0)));
-  shallow::smpm::SpectralSolver& s = solver();
+  const bool subcell = state.range(1) != 0;
+  shallow::smpm::SpectralSolver& s = solver(subcell);
   for (auto _ : state) {
     work(s);
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(state.iterations() * s.node_count());
   state.counters["threads"] = static_cast<double>(state.range(0));
+  state.counters["subcell"] = subcell;
+  state.counters["blended"] = static_cast<double>(s.subcell_blended_count());
   omp_set_num_threads(saved);
 }
 
@@ -65,15 +70,31 @@ void BM_SmpmFriction(benchmark::State& state) {
 }
 // One full step: 4 RHS + sub-step updates (limiter, friction, combination) + filter + limiter.
 void BM_SmpmStep(benchmark::State& state) {
-  const double dt = solver().stable_time_step();
+  const double dt = solver(state.range(1) != 0).stable_time_step();
   run(state, [dt](shallow::smpm::SpectralSolver& s) { s.advance(dt); });
 }
 
-BENCHMARK(BM_SmpmRhs)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_SmpmFilter)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_SmpmLimiter)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_SmpmFriction)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_SmpmStep)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SmpmRhs)
+    ->Args({1, 1})
+    ->Args({2, 1})
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_SmpmFilter)->Args({1, 1})->Args({2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SmpmLimiter)->Args({1, 1})->Args({2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SmpmFriction)
+    ->Args({1, 1})
+    ->Args({2, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_SmpmStep)
+    ->Args({1, 1})
+    ->Args({2, 1})
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 

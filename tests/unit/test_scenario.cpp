@@ -166,7 +166,8 @@ TEST(Scenario, SmpmShockFilterIsReadAndChecked) {
   auto s = scenario::load_scenario_file(examples / "flume_smpm.json");
   EXPECT_EQ(first_error(s), "");
   auto* smpm = s.mutable_shallow()->mutable_numerics()->mutable_smpm();
-  EXPECT_TRUE(smpm->shock_filter());  // the dissertation-resolution flume runs with it
+  EXPECT_FALSE(smpm->shock_filter());  // the subcell blending does its job on the flume now
+  smpm->set_shock_filter(true);
   smpm->set_shock_sensor_width(0);
   EXPECT_EQ(first_error(s).rfind("shallow.numerics.smpm.shock_sensor_width", 0), 0u)
       << first_error(s);
@@ -189,10 +190,11 @@ TEST(Scenario, SmpmShockFilterIsReadAndChecked) {
 TEST(Scenario, SmpmSubcellBlendingIsOnByDefaultAndChecked) {
   auto s = scenario::load_scenario_file(examples / "flume_smpm.json");
   auto* smpm = s.mutable_shallow()->mutable_numerics()->mutable_smpm();
-  EXPECT_FALSE(smpm->has_subcell());
+  EXPECT_TRUE(smpm->subcell());  // said explicitly in the example
+  smpm->clear_subcell();
   shallow::Config c = scenario::shallow_config(s.shallow());
   EXPECT_TRUE(c.smpm.subcell.enabled);
-  EXPECT_EQ(c.smpm.subcell.max_blend, 0.5);
+  EXPECT_EQ(c.smpm.subcell.max_blend, 1.0);
   smpm->set_subcell_max_blend(1.5);
   EXPECT_EQ(first_error(s).rfind("shallow.numerics.smpm.subcell_max_blend", 0), 0u)
       << first_error(s);

@@ -46,10 +46,13 @@ struct ShockFilterConfig {
 };
 
 // Subcell finite-volume blending of the SMPM (smpm/subcell.hpp): alpha = 1 in subdomains
-// holding a wet/dry front, a modal indicator capped at max_blend elsewhere.
+// holding a wet/dry front, a modal sensor capped at max_blend elsewhere.
 struct SubcellConfig {
   bool enabled = true;
-  double max_blend = 0.5;  // alpha_max of the modal indicator (Hennemann et al. 2021)
+  // The cap of the modal sensor's alpha. Hennemann et al. (2021) cap at 0.5 for gas dynamics;
+  // here 1: on the coarse flume (27 x 2 subdomains, no-slip) the fastest node then runs at
+  // 1.07 m/s in 1363 steps, against 1.49 m/s in 1514 steps with 0.5 (release bound 3.3 m/s).
+  double max_blend = 1.0;
 };
 
 // The spectral multidomain penalty discretisation (physics/depth-integrated.md section 4).

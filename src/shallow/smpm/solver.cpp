@@ -366,10 +366,11 @@ void SpectralSolver::face_penalties(const Conserved& q, int e) {
 void SpectralSolver::blending_pass(const Conserved& q) {
   const int subdomains = subdomain_count();
 #pragma omp for schedule(static)
-  for (int e = 0; e < subdomains; ++e)
+  for (int e = 0; e < subdomains; ++e) {
     raw_blend_[e] = subcell_->blending_factor(&q.h[index(e, 0, 0)]);
-    // alpha = max(alpha, alpha_neighbour / 2) over the face neighbours (Hennemann et al. 2021,
-    // section 4.1): the blend does not switch off abruptly next to a troubled subdomain.
+  }
+  // alpha = max(alpha, alpha_neighbour / 2) over the face neighbours (Hennemann et al. 2021,
+  // section 4.1): the blend does not switch off abruptly next to a troubled subdomain.
 #pragma omp for schedule(static)
   for (int e = 0; e < subdomains; ++e) {
     double alpha = raw_blend_[e];

@@ -8,6 +8,7 @@
 #include "debris/shallow/fv/hllc.hpp"
 #include "debris/shallow/smpm/filter.hpp"
 #include "debris/shallow/smpm/penalty.hpp"
+#include "debris/shallow/smpm/shock_filter.hpp"
 
 namespace debris::shallow::smpm {
 
@@ -82,9 +83,6 @@ SubcellIndicator::SubcellIndicator(const LglBasis& basis, double h_dry, double m
     : order_(basis.order),
       h_dry_(h_dry),
       max_blend_(max_blend),
-      // T = a 10^(-c (N+1)^(1/4)), a = 0.5, c = 1.8 (Hennemann et al. 2021, section 4.1)
-      threshold_(0.5 * std::pow(10.0, -1.8 * std::pow(order_ + 1.0, 0.25))),
-      sharpness_(std::log((1.0 - 1e-4) / 1e-4) / threshold_),
       projection_(modal_projection(basis)) {}
 
 double SubcellIndicator::blending_factor(const double* h) const {
@@ -92,16 +90,11 @@ double SubcellIndicator::blending_factor(const double* h) const {
   const auto [lo, hi] = std::minmax_element(h, h + n2);
   if (!(*hi >= h_dry_)) return 0.0;  // dry: nothing moves
   if (!(*lo >= h_dry_)) return 1.0;  // a wet/dry front
-  std::array<double, 17> shells{};
-  modal_shell_energies(projection_, h, shells.data());
-  double total = 0;
-  for (int m = 0; m <= order_; ++m) total += shells[m];
-  const double below_top = total - shells[order_];
-  // E = max(e_N / sum_0^N e_m, e_{N-1} / sum_0^{N-1} e_m) (section 4.1)
-  const double energy = std::max(total > 0 ? shells[order_] / total : 0.0,
-                                 below_top > 0 ? shells[order_ - 1] / below_top : 0.0);
-  const double alpha = 1.0 / (1.0 + std::exp(-sharpness_ * (energy - threshold_)));
-  return alpha < 1e-3 ? 0.0 : std::min(alpha, max_blend_);
+  // s = log10 of the share of the modes from N/2 up (Persson & Peraire 2006, eq. 7), ramped
+  // from 10^(s0 - kappa) to 10^(s0 + kappa) (eq. 8).
+  const double s = modal_decay_indicator(projection_, h, order_ / 2);
+  const double alpha = sensor_ramp(s, kSensorThreshold, kSensorWidth);
+  return std::min(alpha, max_blend_);
 }
 
 }  // namespace debris::shallow::smpm

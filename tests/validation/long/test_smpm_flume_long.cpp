@@ -43,16 +43,18 @@ int coarsening() {
   return env ? std::max(1, std::atoi(env)) : 1;
 }
 
-// The shock filter is on: without it the stopping front's under-resolved jump makes thin
-// nodes of the deposit run at up to 50 m/s after ~0.9 s and dt falls 10 to 30 fold (see
-// test_smpm_shock_filter.cpp). C = 0.45 for both solvers, as the finite-volume default.
+// The default subcell blending keeps the stopping front's under-resolved jump from making thin
+// nodes of the deposit run away (without it they reached up to 50 m/s after ~0.9 s and dt fell
+// 10 to 30 fold); DEBRIS_FLUME_SHOCK_FILTER=1 adds the shock filter, which did that job before.
+// C = 0.45 for both solvers, as the finite-volume default.
 shallow::Config flume(const Variant& v) {
   const int k = coarsening();
   shallow::Config c = flume_id2_config(108 / k, 18 / k, v.walls);
   c.grid.cells_x = 972 / k;
   c.grid.cells_y = 162 / k;
   c.cfl = 0.45;
-  c.smpm.shock_filter.enabled = true;
+  const char* shock = std::getenv("DEBRIS_FLUME_SHOCK_FILTER");
+  c.smpm.shock_filter.enabled = shock && std::string(shock) == "1";
   c.earth_pressure.mode = v.mode;
   c.earth_pressure.divergence_scale = 0.086;  // section 6: 0.01 U_ref / L_ref
   c.beta = v.beta;
@@ -128,7 +130,7 @@ void run_variant(const Variant& v) {
   const double v0 = s.volume(), fv0 = fv.volume();
   const double speed_bound = release_speed_bound(s, s.earth_pressure().k_max());
   double worst = 0, min_h = 0, max_speed = 0, min_dt = dt0;
-  long shocked_steps = 0;
+  long shocked_steps = 0, blended_steps = 0;
   double previous_time = 0;
   std::vector<double> times;
   for (double t : kTimes) {
@@ -143,6 +145,7 @@ void run_variant(const Variant& v) {
       if (s.time() < t * (1 - 1e-14)) min_dt = std::min(min_dt, s.time() - previous_time);
       previous_time = s.time();
       shocked_steps += s.shock_filtered_count() > 0;
+      blended_steps += s.subcell_blended_count() > 0;
     });
     run_sim_to(fv, t);
     print_state("SMPM", s);
@@ -153,8 +156,8 @@ void run_variant(const Variant& v) {
               std::abs(fv.volume() - fv0) / fv0, s.negative_mean_count());
   std::printf(
       "  SMPM max speed %.3f m/s (release bound %.3f), dt min %.3e s (first %.3e), steps with "
-      "the shock filter firing %ld of %ld\n",
-      max_speed, speed_bound, min_dt, dt0, shocked_steps, s.step_count());
+      "the shock filter firing %ld of %ld, with subcell blending %ld\n",
+      max_speed, speed_bound, min_dt, dt0, shocked_steps, s.step_count(), blended_steps);
   ASSERT_TRUE(s.state_is_finite());
   EXPECT_GE(min_h, 0.0);
   EXPECT_LE(worst, 1e-12);
@@ -178,8 +181,11 @@ TEST(SmpmFlumeLong, SlipWallsRegularisedK) {
 TEST(SmpmFlumeLong, NoSlipWallsRegularisedK) {
   run_variant({BoundaryType::no_slip_wall, EarthPressureMode::regularised, 1.0, "no-slip, tanh k"});
 }
+// DEBRIS_FLUME_BETA=<beta> runs that one value only.
 TEST(SmpmFlumeLong, BetaSweep) {
+  const char* only = std::getenv("DEBRIS_FLUME_BETA");
   for (double beta : {1.0, 5.0 / 4.0, 4.0 / 3.0}) {
+    if (only && std::abs(beta - std::atof(only)) > 1e-3) continue;
     SCOPED_TRACE(beta);
     run_variant({BoundaryType::slip_wall, EarthPressureMode::constant, beta,
                  "slip, k = 1, beta = " + std::to_string(beta)});

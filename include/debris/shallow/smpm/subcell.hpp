@@ -34,20 +34,20 @@ void subcell_rates(const SubdomainNodes& q, const LglBasis& basis, double sx, do
                    double beta, double h_dry, const Flux* face_flux, double* rate_h,
                    double* rate_hu, double* rate_hv);
 
-// The blending factor of one subdomain from its depth h (Hennemann et al. 2021, section 4.1):
-// alpha = 1 where the subdomain holds a wet/dry front (some node below h_dry, some at or above);
-// elsewhere, with E the larger of the shares of the mode shell N in the shells 0..N and of the
-// shell N-1 in 0..N-1 (modal_shell_energies), T = 0.5 10^(-1.8 (N+1)^(1/4)) and
-// s = ln((1 - 1e-4) / 1e-4), alpha = 1 / (1 + exp(-(s/T)(E - T))), set to 0 below 1e-3 and
-// capped at max_blend.
+// The blending factor of one subdomain from its depth h: alpha = 1 where the subdomain holds a
+// wet/dry front (some node below h_dry, some at or above); elsewhere the shock filter's sensor
+// (after Persson & Peraire 2006; shock_filter.hpp): s, the log10 share of the modes from N/2 up
+// in the L2 norm of h, ramped from 0 at s0 - kappa to 1 at s0 + kappa (s0 = -3, kappa = 1),
+// capped at max_blend. A smooth wet field gives 0: the top modes of a resolved field are tiny.
 class SubcellIndicator {
  public:
+  static constexpr double kSensorThreshold = -3.0, kSensorWidth = 1.0;  // s0, kappa
   SubcellIndicator(const LglBasis& basis, double h_dry, double max_blend);
   double blending_factor(const double* h) const;
 
  private:
   int order_;
-  double h_dry_, max_blend_, threshold_, sharpness_;
+  double h_dry_, max_blend_;
   Eigen::MatrixXd projection_;
 };
 
