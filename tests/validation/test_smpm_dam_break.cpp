@@ -94,40 +94,44 @@ double fv_ritter_l1(int cells) {
 
 TEST(SmpmRitter, ConvergesAndBeatsFiniteVolumeAtEqualDegreesOfFreedom) {
   // Section 7.1: 40 subdomains at N = 8 vs 360 cells = 40 (N + 1) (equal unknowns per row),
-  // and 20 subdomains vs 180 cells; the default subcell blending (subcell.hpp) is on.
-  const SmpmRitter coarse = run_smpm_ritter(8, 20), base = run_smpm_ritter(8, 40);
+  // and the same at half and double resolution; the default subcell blending (subcell.hpp) on.
+  const int ladder[] = {20, 40, 80};
+  std::vector<SmpmRitter> runs;
+  std::vector<double> fv;
+  for (int sub : ladder) {
+    runs.push_back(run_smpm_ritter(8, sub));
+    fv.push_back(fv_ritter_l1(9 * sub));
+  }
   const SmpmRitter plain = run_smpm_ritter(8, 40, false);
-  const double fv_coarse = fv_ritter_l1(180), fv = fv_ritter_l1(360);
-  for (const auto& [label, r] :
-       {std::pair{"20", coarse}, std::pair{"40", base}, std::pair{"40 without subcells", plain}}) {
+  for (std::size_t k = 0; k <= runs.size(); ++k) {
+    const SmpmRitter& r = k < runs.size() ? runs[k] : plain;
     std::printf(
-        "Ritter SMPM N = 8, %s subdomains: L1(h)/V = %.5f, 1e-3 h0 crossing %.4f m "
-        "(exact 5.967047, node spacing %.4f), mass error %.2e, %ld steps\n",
-        label, r.l1, r.crossing, r.spacing, r.mass_error, r.steps);
+        "Ritter SMPM N = 8, %d subdomains%s: L1(h)/V = %.5f (HLLC, %d cells: %.5f), 1e-3 h0 "
+        "crossing %.4f m (exact 5.967047), mass error %.2e, %ld steps\n",
+        k < runs.size() ? ladder[k] : 40, k < runs.size() ? "" : " without subcells", r.l1,
+        9 * (k < runs.size() ? ladder[k] : 40), k < runs.size() ? fv[k] : fv[1], r.crossing,
+        r.mass_error, r.steps);
     EXPECT_TRUE(r.finite);
     EXPECT_GE(r.min_depth, 0.0);     // h >= 0 after every step
     EXPECT_LE(r.mass_error, 1e-12);  // walls: round-off only
     EXPECT_EQ(r.negative_means, 0);  // section 4.4
   }
-  const double order = std::log2(coarse.l1 / base.l1);
-  std::printf(
-      "Ritter FV 180 / 360 cells: L1(h)/V = %.5f / %.5f;  SMPM observed L1 order 20 -> 40: "
-      "%.3f\n",
-      fv_coarse, fv, order);
-  // Both schemes are first order here (the wet/dry front). Measured L1: SMPM with subcells
-  // 0.00454 (20), 0.00256 (40), 0.00155 (80 subdomains); HLLC 0.00592 (180), 0.00295 (360),
-  // 0.00147 (720 cells); SMPM without subcells 0.00620, 0.00352, 0.00191. The subcells win
-  // where the front starts, so the margin shrinks with refinement (at 80 subdomains SMPM is 5 %
-  // behind): asserted at the section's resolutions.
-  EXPECT_LT(base.l1, fv);  // issue 3: below HLLC at equal degrees of freedom
-  EXPECT_LT(coarse.l1, fv_coarse);
-  EXPECT_LT(base.l1, 1e-2);  // section 7.1
-  EXPECT_GE(order, 0.8);     // section 7.1
+  // Both schemes are first order here (the wet/dry front). Measured L1: SMPM 0.00467 (20),
+  // 0.00242 (40), 0.00124 (80 subdomains); HLLC 0.00592 (180), 0.00295 (360), 0.00147 (720
+  // cells); SMPM without subcells 0.00620, 0.00352, 0.00191.
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    EXPECT_LT(runs[k].l1, fv[k]) << ladder[k];  // issue 3: below HLLC at equal unknowns
+  }
+  const double order = std::log2(runs[0].l1 / runs[1].l1);
+  std::printf("SMPM observed L1 order 20 -> 40: %.3f\n", order);
+  EXPECT_LT(runs[1].l1, 1e-2);  // section 7.1
+  EXPECT_GE(order, 0.8);        // section 7.1
   // Section 7.1 asks for the 1e-3 h0 crossing within 2 node spacings of 5.967047. Neither
   // solver meets that: the thin tip (h < 1e-2 h0) smears in both first-order front schemes
-  // (HLLC, 360 cells: about 5.33 m; SMPM, 40 subdomains: 5.16 m). Checked within 1 m.
-  EXPECT_LT(std::abs(coarse.crossing - 5.967047), 1.0);
-  EXPECT_LT(std::abs(base.crossing - 5.967047), 1.0);
+  // (HLLC, 360 cells: about 5.33 m; SMPM, 40 subdomains: 5.30 m). Checked within 1 m, and the
+  // lag must shrink with refinement.
+  for (const SmpmRitter& r : runs) EXPECT_LT(std::abs(r.crossing - 5.967047), 1.0);
+  EXPECT_LT(std::abs(runs[2].crossing - 5.967047), std::abs(runs[0].crossing - 5.967047));
 }
 
 }  // namespace

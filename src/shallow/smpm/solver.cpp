@@ -191,6 +191,7 @@ void SpectralSolver::save_state(io::CheckpointWriter& out) const {
   out.put("smpm/negative_means", negative_means_);
   out.put("smpm/shock_filtered", shocked_count_);
   out.put("smpm/subcell_blended", blended_count_);
+  out.put("smpm/blending_factors", blend_);  // they set the velocities of the next dt
 }
 
 void SpectralSolver::load_state(const io::CheckpointReader& in) {
@@ -198,6 +199,7 @@ void SpectralSolver::load_state(const io::CheckpointReader& in) {
   in.get("smpm/negative_means", negative_means_);
   in.get("smpm/shock_filtered", shocked_count_);
   in.get("smpm/subcell_blended", blended_count_);
+  in.get("smpm/blending_factors", blend_);
 }
 
 // ---- geometry of the faces -----------------------------------------------------------------
@@ -250,14 +252,15 @@ void SpectralSolver::volume_terms(Conserved& q, int e) {
   typename B::Mat f_h(n, n), g_h(n, n), f_hu(n, n), f_hv(n, n), g_hu(n, n), g_hv(n, n);
   typename B::Mat tmp(n, n), dx_fh(n, n), dy_gh(n, n), dx_h(n, n), dy_h(n, n);
   const int count = n * n;
+  const double eps = desingularisation_depth(e);
 
   // Velocities, 0 where dry (h < h_dry; section 4.4), desingularised below eps with the
   // momentum reset to h u, h v there (mass untouched); mass fluxes F_h = h u, G_h = h v.
   for (int c = 0; c < count; ++c) {
     const double hc = h(c);
-    u(c) = node_velocity(hc, hu(c), h_dry_, eps_);
-    v(c) = node_velocity(hc, hv(c), h_dry_, eps_);
-    if (!(hc >= eps_)) {
+    u(c) = node_velocity(hc, hu(c), h_dry_, eps);
+    v(c) = node_velocity(hc, hv(c), h_dry_, eps);
+    if (!(hc >= eps)) {
       hu(c) = hc * u(c);
       hv(c) = hc * v(c);
     }
@@ -425,8 +428,8 @@ void SpectralSolver::blend_subcells(const Conserved& q, int e, double delta_t) {
 void SpectralSolver::rhs_pass(Conserved& q) {
   // Inside a parallel region: the volume terms, then the blending factors (subcell only); the
   // caller follows with the face penalties and the blend per subdomain.
-  volume_pass(q);
   if (subcell_) blending_pass(q);
+  volume_pass(q);
 }
 
 void SpectralSolver::evaluate_rhs() {
@@ -644,11 +647,12 @@ double SpectralSolver::stable_time_step() const {
     const double dy = basis_.min_spacing() * 0.5 * (faces_y_[ey + 1] - faces_y_[ey]);
     const double inverse_spacing2 = 1.0 / (dx * dx) + 1.0 / (dy * dy);
     const long base = index(e, 0, 0);
+    const double eps = desingularisation_depth(e);
     for (long c = base; c < base + n2_; ++c) {
       const double h = state_.h[c];
       if (!(h >= h_dry_) || h <= 0) continue;
-      const double u = node_velocity(h, state_.hu[c], h_dry_, eps_);
-      const double v = node_velocity(h, state_.hv[c], h_dry_, eps_);
+      const double u = node_velocity(h, state_.hu[c], h_dry_, eps);
+      const double v = node_velocity(h, state_.hv[c], h_dry_, eps);
       rate = std::max(rate, lambda_max(u, h, beta_, k, g_z_[c]) / dx +
                                 lambda_max(v, h, beta_, k, g_z_[c]) / dy);
       viscous_rate =
@@ -684,8 +688,9 @@ double SpectralSolver::volume() const {
 runtime::Diagnostics SpectralSolver::diagnostics() const {
   const std::vector<double>& h = state_.h;
   const auto speed2 = [&](long c) {
-    const double u = node_velocity(h[c], state_.hu[c], h_dry_, eps_);
-    const double v = node_velocity(h[c], state_.hv[c], h_dry_, eps_);
+    const double eps = desingularisation_depth(static_cast<int>(c / n2_));
+    const double u = node_velocity(h[c], state_.hu[c], h_dry_, eps);
+    const double v = node_velocity(h[c], state_.hv[c], h_dry_, eps);
     return u * u + v * v;
   };
   const double volume = node_sum([&](long c) { return area_[c] * h[c]; });
@@ -740,8 +745,9 @@ std::vector<runtime::Field> SpectralSolver::fields() const {
   const std::size_t n = state_.h.size();
   std::vector<double> u(n), v(n);
   for (std::size_t c = 0; c < n; ++c) {
-    u[c] = node_velocity(state_.h[c], state_.hu[c], h_dry_, eps_);
-    v[c] = node_velocity(state_.h[c], state_.hv[c], h_dry_, eps_);
+    const double eps = desingularisation_depth(static_cast<int>(c / n2_));
+    u[c] = node_velocity(state_.h[c], state_.hu[c], h_dry_, eps);
+    v[c] = node_velocity(state_.h[c], state_.hv[c], h_dry_, eps);
   }
   return state_fields(state_.h, state_.hu, state_.hv, std::move(u), std::move(v));
 }
