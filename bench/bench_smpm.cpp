@@ -74,27 +74,21 @@ void BM_SmpmStep(benchmark::State& state) {
   run(state, [dt](shallow::smpm::SpectralSolver& s) { s.advance(dt); });
 }
 
-BENCHMARK(BM_SmpmRhs)
-    ->Args({1, 1})
-    ->Args({2, 1})
-    ->Args({1, 0})
-    ->Args({2, 0})
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK(BM_SmpmFilter)->Args({1, 1})->Args({2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_SmpmLimiter)->Args({1, 1})->Args({2, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_SmpmFriction)
-    ->Args({1, 1})
-    ->Args({2, 1})
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK(BM_SmpmStep)
-    ->Args({1, 1})
-    ->Args({2, 1})
-    ->Args({1, 0})
-    ->Args({2, 0})
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+// Threads 1 and 2 with the default subcell blending; threads_and_subcells adds it off.
+void threads(benchmark::internal::Benchmark* b) {
+  for (int t : {1, 2}) b->Args({t, 1});
+}
+void threads_and_subcells(benchmark::internal::Benchmark* b) {
+  for (int subcell : {1, 0}) {
+    for (int t : {1, 2}) b->Args({t, subcell});
+  }
+}
+
+BENCHMARK(BM_SmpmRhs)->Apply(threads_and_subcells)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SmpmFilter)->Apply(threads)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SmpmLimiter)->Apply(threads)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SmpmFriction)->Apply(threads)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SmpmStep)->Apply(threads_and_subcells)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

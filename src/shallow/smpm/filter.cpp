@@ -40,20 +40,33 @@ void filter_subdomain(const Eigen::MatrixXd& filt, double* values) {
   filter_block<Eigen::Dynamic>(filt.data(), filt_t.data(), static_cast<int>(filt.rows()), values);
 }
 
-void modal_shell_energies(const Eigen::MatrixXd& projection, const double* values, double* shells) {
-  // At most (16+1)^2 values on the stack.
-  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 17, 17>;
-  const Eigen::Index n1 = projection.rows();
-  const Eigen::Map<const Eigen::MatrixXd> q(values, n1, n1);
-  const Small along_x = projection * q;
-  const Small modes = along_x * projection.transpose();  // q_kl = (M Q M^T)_kl
-  for (Eigen::Index m = 0; m < n1; ++m) shells[m] = 0.0;
-  for (Eigen::Index l = 0; l < n1; ++l) {
-    for (Eigen::Index k = 0; k < n1; ++k) {
+namespace {
+
+template <int N1>
+void shell_energies(const double* projection, int n1, const double* values, double* shells) {
+  using B = Block<N1>;
+  const typename B::ConstMap m(projection, n1, n1), q(values, n1, n1);
+  typename B::Mat along_x(n1, n1), modes(n1, n1);
+  along_x.noalias() = m.lazyProduct(q);
+  modes.noalias() = along_x.lazyProduct(m.transpose());  // q_kl = (M Q M^T)_kl
+  for (int k = 0; k < n1; ++k) shells[k] = 0.0;
+  for (int l = 0; l < n1; ++l) {
+    for (int k = 0; k < n1; ++k) {
       // ||P_k P_l||^2 = (2/(2k+1)) (2/(2l+1))
       shells[std::max(k, l)] +=
           modes(k, l) * modes(k, l) * (2.0 / (2 * k + 1)) * (2.0 / (2 * l + 1));
     }
+  }
+}
+
+}  // namespace
+
+void modal_shell_energies(const Eigen::MatrixXd& projection, const double* values, double* shells) {
+  const int n1 = static_cast<int>(projection.rows());
+  if (n1 == 9) {
+    shell_energies<9>(projection.data(), n1, values, shells);
+  } else {
+    shell_energies<Eigen::Dynamic>(projection.data(), n1, values, shells);
   }
 }
 
