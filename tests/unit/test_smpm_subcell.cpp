@@ -153,7 +153,7 @@ TEST(SmpmSubcell, BlendingFactorFlagsFrontsAndJumps) {
   Nodes q(b);
   const auto factor = [&](auto depth) {
     q.fill(b, [&](double x, double y) { return std::array{depth(x, y), 0.0, 0.0}; });
-    return indicator.blending_factor(q.h.data());
+    return indicator.blending_factor(q.h.data(), indicator.sensor(q.h.data()));
   };
   EXPECT_EQ(factor([](double, double) { return 0.0; }), 0.0);  // dry: nothing to blend
   EXPECT_EQ(factor([](double x, double) { return x < 0.3 ? 0.1 : 0.0; }), 1.0);  // wet/dry
@@ -161,7 +161,10 @@ TEST(SmpmSubcell, BlendingFactorFlagsFrontsAndJumps) {
   EXPECT_EQ(factor([](double x, double y) { return 0.2 + 0.05 * x * x * x - 0.02 * y; }), 0.0);
   // A jump between two wet states: the top shells hold a large share, alpha = max_blend.
   EXPECT_EQ(factor([](double x, double) { return x < 0.3 ? 0.3 : 0.1; }), 0.5);
-  EXPECT_EQ(SubcellIndicator(b, h_dry, 0.0).blending_factor(q.h.data()), 0.0);
+  EXPECT_EQ(SubcellIndicator(b, h_dry, 0.0).sensor(q.h.data()), 0.0);
+  // The front test does not depend on the sensor.
+  q.fill(b, [&](double x, double) { return std::array{x < 0.3 ? 0.1 : 0.0, 0.0, 0.0}; });
+  EXPECT_EQ(indicator.blending_factor(q.h.data(), 0.0), 1.0);
 }
 
 }  // namespace

@@ -115,6 +115,7 @@ SpectralSolver::SpectralSolver(const Config& config)
     subcell_ = std::make_unique<SubcellIndicator>(basis_, config_.dry_depth,
                                                   config_.smpm.subcell.max_blend);
     raw_blend_.assign(subdomain_count(), 0.0);
+    sensor_.assign(subdomain_count(), 0.0);
   }
   weights2_.resize(n2_);
   for (int j = 0; j < n1_; ++j) {
@@ -370,7 +371,7 @@ void SpectralSolver::blending_pass(const Conserved& q) {
   const int subdomains = subdomain_count();
 #pragma omp for schedule(static)
   for (int e = 0; e < subdomains; ++e) {
-    raw_blend_[e] = subcell_->blending_factor(&q.h[index(e, 0, 0)]);
+    raw_blend_[e] = subcell_->blending_factor(&q.h[index(e, 0, 0)], sensor_[e]);
   }
   // alpha = max(alpha, alpha_neighbour / 2) over the face neighbours (Hennemann et al. 2021,
   // section 4.1): the blend does not switch off abruptly next to a troubled subdomain.
@@ -575,7 +576,14 @@ void SpectralSolver::end_of_step() {
   }
 }
 
+void SpectralSolver::sensor_pass() {
+  const int subdomains = subdomain_count();
+#pragma omp parallel for schedule(static)
+  for (int e = 0; e < subdomains; ++e) sensor_[e] = subcell_->sensor(&state_.h[index(e, 0, 0)]);
+}
+
 void SpectralSolver::advance(double dt) {
+  if (subcell_) sensor_pass();  // the modal sensor of q^n for every sub-step of this step
   // q_out = a q^n + (1 - a) (q_s + c dt L(q_s)) per stage, ping-ponging between two buffers;
   // the outflow volume follows the same combinations, so mass + outflow is conserved.
   const auto run = [&](const auto& stages) {

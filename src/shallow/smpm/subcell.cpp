@@ -85,16 +85,19 @@ SubcellIndicator::SubcellIndicator(const LglBasis& basis, double h_dry, double m
       max_blend_(max_blend),
       projection_(modal_projection(basis)) {}
 
-double SubcellIndicator::blending_factor(const double* h) const {
+double SubcellIndicator::sensor(const double* h) const {
+  // s = log10 of the share of the modes from N/2 up (Persson & Peraire 2006, eq. 7), ramped
+  // from 10^(s0 - kappa) to 10^(s0 + kappa) (eq. 8).
+  const double s = modal_decay_indicator(projection_, h, order_ / 2);
+  return std::min(sensor_ramp(s, kSensorThreshold, kSensorWidth), max_blend_);
+}
+
+double SubcellIndicator::blending_factor(const double* h, double sensor) const {
   const int n2 = (order_ + 1) * (order_ + 1);
   const auto [lo, hi] = std::minmax_element(h, h + n2);
   if (!(*hi >= h_dry_)) return 0.0;  // dry: nothing moves
   if (!(*lo >= h_dry_)) return 1.0;  // a wet/dry front
-  // s = log10 of the share of the modes from N/2 up (Persson & Peraire 2006, eq. 7), ramped
-  // from 10^(s0 - kappa) to 10^(s0 + kappa) (eq. 8).
-  const double s = modal_decay_indicator(projection_, h, order_ / 2);
-  const double alpha = sensor_ramp(s, kSensorThreshold, kSensorWidth);
-  return std::min(alpha, max_blend_);
+  return sensor;
 }
 
 }  // namespace debris::shallow::smpm

@@ -81,7 +81,8 @@ class SpectralSolver final : public runtime::Simulation {
   // Benchmark and test hooks on the current state, each allocation-free: one evaluation of
   // L(q) (velocities, div, k, volume terms, sources, face penalties; the result in rate_*();
   // like every sub-step it resets hu, hv to h u, h v at near-dry nodes,
-  // h < eps = max(30 h_dry, 3e-4 h_max(0)));
+  // h < eps = max(30 h_dry, 3e-4 h_max(0)); with subcells, blended with the modal sensor of
+  // the last step's start, which advance() evaluates once per step);
   // the end-of-step filter; the positivity limiter; one limited friction update of length dt.
   void evaluate_rhs();
   void filter_state();
@@ -127,6 +128,7 @@ class SpectralSolver final : public runtime::Simulation {
   template <int N1>
   void volume_terms(Conserved& q, int e);
   void volume_pass(Conserved& q);
+  void sensor_pass();
   void blending_pass(const Conserved& q);
   void blend_subcells(const Conserved& q, int e, double delta_t);
   void rhs_pass(Conserved& q);
@@ -169,6 +171,7 @@ class SpectralSolver final : public runtime::Simulation {
   std::vector<unsigned char> shocked_;         // per subdomain: the shock filter fired this step
   std::unique_ptr<ShockFilter> shock_filter_;  // null when off
   std::unique_ptr<SubcellIndicator> subcell_;  // null when off
+  std::vector<double> sensor_;                 // per subdomain: the modal sensor of q^n
   std::vector<double> raw_blend_, blend_;      // per subdomain: alpha before / after smoothing
   std::vector<Flux> face_flux_;                // per subdomain, face, node: F*_n (subcell only)
   std::vector<unsigned char> blended_;         // per subdomain: alpha > 0 in this step
