@@ -4,7 +4,6 @@
 // limits both). One thread unless OMP_NUM_THREADS says otherwise. Prints two tables.
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <functional>
 #include <memory>
 
@@ -94,7 +93,7 @@ void ritter() {
   std::printf("%-34s %10s %12s %12s\n", "run", "unknowns", "L1", "wall (s)");
   for (int sub : {10, 20, 40, 80}) {
     auto c = smpm_config(terrain::inclined_plane(0.0), -10, 10, 0, 1, 8, sub, 1);
-    c.dry_depth = std::getenv("HDRY") ? std::atof(std::getenv("HDRY")) : 1e-6;
+    c.dry_depth = 1e-6;
     set_depth(c, [](double x, double) { return x < 0 ? 1.0 : 0.0; });
     shallow::smpm::SpectralSolver s(c);
     const double wall = timed_run(s, 1.0);
@@ -103,7 +102,6 @@ void ritter() {
   }
   for (int cells : {90, 180, 360, 720, 1440}) {
     auto c = base_config(terrain::inclined_plane(0.0), -10, 10, 0, 1, cells, 1);
-    if (std::getenv("HDRY")) c.dry_depth = std::atof(std::getenv("HDRY"));
     set_depth(c, [](double x, double) { return x < 0 ? 1.0 : 0.0; });
     shallow::fv::FiniteVolumeSolver s(c);
     const double wall = timed_run(s, 1.0);

@@ -417,7 +417,7 @@ void SpectralSolver::blend_subcells(const Conserved& q, int e, double delta_t) {
     alpha = std::min(alpha, 1.0);
   }
   blend_[e] = alpha;
-  blended_[e] = 1;
+  if (delta_t > 0) blended_[e] = 1;  // a step's flag (skips the filter); not from evaluate_rhs
   // dQ/dt = (1 - alpha) L_SMPM + alpha L_FV (Hennemann et al. 2021, section 3).
   for (int c = 0; c < n2_; ++c) {
     rate_.h[base + c] = (1.0 - alpha) * rate_.h[base + c] + alpha * fv_h[c];
@@ -427,8 +427,9 @@ void SpectralSolver::blend_subcells(const Conserved& q, int e, double delta_t) {
 }
 
 void SpectralSolver::rhs_pass(Conserved& q) {
-  // Inside a parallel region: the volume terms, then the blending factors (subcell only); the
-  // caller follows with the face penalties and the blend per subdomain.
+  // Inside a parallel region: the blending factors (subcell only; the velocities of a subdomain
+  // blended wholly depend on them), then the volume terms; the caller follows with the face
+  // penalties and the blend per subdomain.
   if (subcell_) blending_pass(q);
   volume_pass(q);
 }

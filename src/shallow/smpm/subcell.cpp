@@ -89,7 +89,7 @@ double SubcellIndicator::sensor(const double* h) const {
   // s = log10 of the share of the modes from N/2 up (Persson & Peraire 2006, eq. 7), ramped
   // from 10^(s0 - kappa) to 10^(s0 + kappa) (eq. 8).
   const double s = modal_decay_indicator(projection_, h, order_ / 2);
-  return std::min(sensor_ramp(s, kSensorThreshold, kSensorWidth), max_blend_);
+  return std::min(sensor_ramp(s, sensor_settings_.threshold, sensor_settings_.width), max_blend_);
 }
 
 double SubcellIndicator::blending_factor(const double* h, double sensor) const {

@@ -75,8 +75,6 @@ class SpectralSolver final : public runtime::Simulation {
   long shock_filtered_count() const { return shocked_count_; }
   // Subdomains the subcell blending touched (alpha > 0 in some sub-step) in the last step.
   long subcell_blended_count() const { return blended_count_; }
-  // The blending factor alpha of each subdomain in the last sub-step (0 when blending is off).
-  const std::vector<double>& blending_factors() const { return blend_; }
 
   // Benchmark and test hooks on the current state, each allocation-free: one evaluation of
   // L(q) (velocities, div, k, volume terms, sources, face penalties; the result in rate_*();

@@ -12,6 +12,7 @@
 // subdomain; the mean-preserving limiter stays behind both as the backstop.
 #include <Eigen/Core>
 
+#include "debris/shallow/config.hpp"
 #include "debris/shallow/equations.hpp"
 #include "debris/shallow/smpm/lgl.hpp"
 
@@ -37,14 +38,14 @@ void subcell_rates(const SubdomainNodes& q, const LglBasis& basis, double sx, do
 // The blending factor of one subdomain from its depth h: alpha = 1 where the subdomain holds a
 // wet/dry front (some node below h_dry, some at or above), 0 where it is dry, and elsewhere the
 // modal sensor's value. The sensor is the shock filter's (after Persson & Peraire 2006;
-// shock_filter.hpp): s, the log10 share of the modes from N/2 up in the L2 norm of h, ramped
-// from 0 at s0 - kappa to 1 at s0 + kappa (s0 = -3, kappa = 1), capped at max_blend. A smooth
+// shock_filter.hpp, at its default threshold s0 = -3 and width kappa = 1): s, the log10 share of
+// the modes from N/2 up in the L2 norm of h, ramped from 0 at s0 - kappa to 1 at s0 + kappa,
+// capped at max_blend. A smooth
 // wet field gives 0: the top modes of a resolved field are tiny. The solver evaluates the
 // sensor once per step (it costs a quarter of a right-hand side) and the front test in every
 // sub-step.
 class SubcellIndicator {
  public:
-  static constexpr double kSensorThreshold = -3.0, kSensorWidth = 1.0;  // s0, kappa
   SubcellIndicator(const LglBasis& basis, double h_dry, double max_blend);
   double sensor(const double* h) const;
   double blending_factor(const double* h, double sensor) const;
@@ -52,6 +53,7 @@ class SubcellIndicator {
  private:
   int order_;
   double h_dry_, max_blend_;
+  ShockFilterConfig sensor_settings_;  // the shock filter's defaults: s0 and kappa
   Eigen::MatrixXd projection_;
 };
 
