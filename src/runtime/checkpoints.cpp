@@ -22,6 +22,17 @@ std::string checkpoint_name(long step) {
   return name;
 }
 
+// Removes `path` whole for readers: renamed to ".removed" first (a leftover of that name goes
+// before), then deleted; deleted in place if it cannot be renamed.
+void remove_whole(const fs::path& path) {
+  fs::path removed = path;
+  removed += removed_suffix;
+  std::error_code ec;
+  fs::remove_all(removed, ec);
+  fs::rename(path, removed, ec);
+  fs::remove_all(ec ? path : removed, ec);
+}
+
 // The whole checkpoints in `directory`, newest first.
 std::vector<fs::path> checkpoint_folders(const fs::path& directory) {
   std::vector<fs::path> folders;
@@ -69,13 +80,12 @@ CheckpointInfo write_checkpoint(const CheckpointOptions& options, const Simulati
   // An old checkpoint is renamed first, so that it vanishes whole for readers.
   for (std::size_t k = static_cast<std::size_t>(std::max(options.keep, 1)); k < folders.size();
        ++k) {
-    fs::path removed = folders[k];
-    removed += removed_suffix;
-    fs::rename(folders[k], removed, ec);
-    fs::remove_all(ec ? folders[k] : removed, ec);
+    remove_whole(folders[k]);
   }
   return info;
 }
+
+void remove_checkpoints(const CheckpointOptions& options) { remove_whole(options.directory); }
 
 std::optional<CheckpointInfo> find_checkpoint(const CheckpointOptions& options,
                                               std::string& skipped) {

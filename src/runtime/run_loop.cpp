@@ -220,10 +220,7 @@ RunOutcome run_scenario(const v1::Scenario& scenario, const std::filesystem::pat
     found = find_checkpoint(options.checkpoints, skipped);
     if (!skipped.empty()) observer.on_log(LogLevel::warning, "checkpoints not used: " + skipped);
   }
-  std::error_code ec;
-  const auto remove_checkpoints = [&] {
-    std::filesystem::remove_all(options.checkpoints.directory, ec);
-  };
+  const auto remove_checkpoints = [&] { runtime::remove_checkpoints(options.checkpoints); };
   std::optional<LoopState> loop;
   if (found) {
     try {

@@ -143,7 +143,8 @@ TEST(Resume, ResultsFetchedDuringARunAreAlwaysWholeFiles) {
         EXPECT_GE(io::list_snapshots(entry.path() / "result.h5").size(), 1u);
         ++checkpoint_copies;
       } catch (const std::runtime_error& e) {
-        // Renamed away by the rotation after it was listed: fine; anything else is not.
+        // Renamed away after it was listed (by the rotation, or with the whole checkpoints
+        // folder when the run ends): fine; anything else is not.
         EXPECT_FALSE(fs::exists(entry.path())) << e.what();
       }
     }

@@ -50,6 +50,10 @@ CheckpointInfo write_checkpoint(const CheckpointOptions& options, const Simulati
 std::optional<CheckpointInfo> find_checkpoint(const CheckpointOptions& options,
                                               std::string& skipped);
 
+// Removes all of a run's checkpoints (options.directory), renamed to ".removed" first like
+// the rotation's, so that readers never meet a checkpoint without its files.
+void remove_checkpoints(const CheckpointOptions& options);
+
 // Copies the checkpoint's result.h5 to `result_path` (through a temporary file and a rename)
 // and loads the simulation's state; returns the loop's. The result file is then opened with
 // io::ResultFile(result_path, io::ResultFile::Existing{}). Throws std::runtime_error.
