@@ -82,7 +82,9 @@ struct FluidLoop {
     double* __restrict t_ay = t.ay.data();
     double* __restrict t_az = t.az.data();
     // Each pair's terms into per-pair arrays, summed afterwards in a fixed order; the divisions
-    // by r^2 + eta^2 and by rho_bar share one reciprocal.
+    // by r^2 + eta^2 and by rho_bar share one reciprocal. The pass is vectorised (gathers through
+    // the hit index): one pair per lane, no sum across lanes, so the sums keep their fixed order.
+#pragma omp simd
     for (int n = 0; n < count; ++n) {
       const std::uint32_t k = hit[n];
       const std::uint32_t j = cj[k];

@@ -81,18 +81,22 @@ inline void for_each_candidate_run_box(const GridGeometry& g, const CellRanges& 
     const double t = !periodic && k == n - 1 ? 1e300 : (k + 1) * c;
     return gap(a, b, s, t);
   };
-  const auto range = [](double a, double b, double r, double c, int n, bool periodic, int& k0,
+  // The cells [k0, k1] that [a - r, b + r] meets (cells of size 1 / inv_c). A product by the
+  // reciprocal may move a bound by one cell where a - r or b + r falls on a cell face, where
+  // that cell's points are at the reach or beyond it: never a pair (r < support < reach).
+  const auto range = [](double a, double b, double r, double inv_c, int n, bool periodic, int& k0,
                         int& k1) {
-    k0 = static_cast<int>(std::floor((a - r) / c));
-    k1 = static_cast<int>(std::floor((b + r) / c));
+    k0 = static_cast<int>(std::floor((a - r) * inv_c));
+    k1 = static_cast<int>(std::floor((b + r) * inv_c));
     if (!periodic) {
       k0 = k0 < 0 ? 0 : k0 > n - 1 ? n - 1 : k0;
       k1 = k1 < 0 ? 0 : k1 > n - 1 ? n - 1 : k1;
     }
   };
   int z0, z1, y0, y1;
-  range(az, bz, reach, cz, nz, g.periodic[2], z0, z1);
-  range(ay, by, reach, cy, ny, g.periodic[1], y0, y1);
+  const double inv_x = 1.0 / cx, inv_y = 1.0 / cy, inv_z = 1.0 / cz;
+  range(az, bz, reach, inv_z, nz, g.periodic[2], z0, z1);
+  range(ay, by, reach, inv_y, ny, g.periodic[1], y0, y1);
   for (int kz = z0; kz <= z1; ++kz) {
     // Periodic: indices beyond the grid are images, shifted by one period.
     const int wz = kz < 0 ? kz + nz : kz >= nz ? kz - nz : kz;
@@ -105,7 +109,7 @@ inline void for_each_candidate_run_box(const GridGeometry& g, const CellRanges& 
       const double rest = reach2 - dy * dy - dz * dz;
       if (rest < 0) continue;
       int x0, x1;
-      range(ax, bx, std::sqrt(rest), cx, nx, g.periodic[0], x0, x1);
+      range(ax, bx, std::sqrt(rest), inv_x, nx, g.periodic[0], x0, x1);
       const std::uint32_t row = (static_cast<std::uint32_t>(wz) * ny + wy) * nx;
       if (!g.periodic[0]) {
         visit(ranges.start[row + x0], ranges.start[row + x1 + 1], 0.0, sy, sz);

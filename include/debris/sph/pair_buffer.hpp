@@ -6,6 +6,10 @@
 #include <cstdint>
 #include <vector>
 
+#ifdef __AVX2__
+#include <immintrin.h>
+#endif
+
 #include "debris/sph/neighbour_grid.hpp"
 #include "debris/sph/particles.hpp"
 
@@ -26,7 +30,7 @@ struct CellCandidates {
     if (j.size() >= n) return;
     for (auto* a : {&x, &y, &z, &r2}) a->resize(n);
     j.resize(n);
-    hit.resize(n);
+    hit.resize(n + 4);  // the compaction stores four indices past the last hit
   }
 
   // Packs the particles of the set at (px, py, pz) in the cells within `reach` of the box
@@ -69,13 +73,46 @@ struct CellCandidates {
       rr[k] = ddx * ddx + ddy * ddy + ddz * ddz;
     }
     std::uint32_t* __restrict h = hit.data();
-    int m = 0;
-    for (int k = 0; k < n; ++k) {
+    int m = 0, k = 0;
+#ifdef __AVX2__
+    // Four candidates at a time: the hit mask picks their compacted offsets from a table and
+    // all four indices are stored, the count advancing by the hits (stream compaction).
+    const __m256d limit = _mm256_set1_pd(support2);
+    const __m128i self = _mm_set1_epi32(static_cast<int>(skip));
+    for (; k + 4 <= n; k += 4) {
+      const int near =
+          _mm256_movemask_pd(_mm256_cmp_pd(_mm256_loadu_pd(rr + k), limit, _CMP_LT_OQ));
+      const __m128i j4 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cj + k));
+      const int same = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(j4, self)));
+      const int mask = near & ~same;
+      const __m128i offsets =
+          _mm_loadu_si128(reinterpret_cast<const __m128i*>(kCompaction[mask].data()));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(h + m),
+                       _mm_add_epi32(_mm_set1_epi32(k), offsets));
+      m += __builtin_popcount(static_cast<unsigned>(mask));
+    }
+#endif
+    for (; k < n; ++k) {
       h[m] = static_cast<std::uint32_t>(k);
       m += (rr[k] < support2) & (cj[k] != skip);
     }
     hits = m;
   }
+
+ private:
+#ifdef __AVX2__
+  // For each 4-bit hit mask, the positions of its set bits, packed to the front.
+  static constexpr auto kCompaction = [] {
+    std::array<std::array<std::int32_t, 4>, 16> t{};
+    for (int mask = 0; mask < 16; ++mask) {
+      int m = 0;
+      for (int b = 0; b < 4; ++b) {
+        if (mask & (1 << b)) t[mask][m++] = b;
+      }
+    }
+    return t;
+  }();
+#endif
 };
 
 // The neighbours of one particle, by the same pack and select as the solver's grouped loops
