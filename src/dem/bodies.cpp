@@ -40,17 +40,33 @@ Vec3 to_world(const Quaternion& q, const Vec3& r) {
 }
 
 Quaternion rotate(const Quaternion& q, const Vec3& w, double dt) {
-  const double speed = norm(w);
-  if (!(speed > 0)) return q;
-  const double half = 0.5 * speed * dt, s = std::sin(half) / speed;
-  const Quaternion r{std::cos(half), s * w[0], s * w[1], s * w[2]};
+  const double speed2 = dot(w, w);
+  if (!(speed2 > 0)) return q;
+  // r = (cos a, sin a w/|w|), a = |w| dt / 2. Below a = 1e-2 (every DEM step: dt is a small
+  // part of a contact time) by the Taylor series, whose first omitted terms are below 2e-16
+  // relative there: cos a = 1 - a^2/2 + a^4/24 - a^6/720, sin a / a = 1 - a^2/6 + a^4/120.
+  const double half2 = 0.25 * speed2 * dt * dt;
+  double c, s;  // cos a and sin a / |w|
+  if (half2 < 1e-4) {
+    c = 1 - half2 / 2 * (1 - half2 / 12 * (1 - half2 / 30));
+    s = 0.5 * dt * (1 - half2 / 6 * (1 - half2 / 20));
+  } else {
+    const double speed = std::sqrt(speed2), half = 0.5 * speed * dt;
+    c = std::cos(half);
+    s = std::sin(half) / speed;
+  }
+  const Quaternion r{c, s * w[0], s * w[1], s * w[2]};
   // q (x) r, Hamilton product
   Quaternion p{q[0] * r[0] - q[1] * r[1] - q[2] * r[2] - q[3] * r[3],
                q[0] * r[1] + q[1] * r[0] + q[2] * r[3] - q[3] * r[2],
                q[0] * r[2] - q[1] * r[3] + q[2] * r[0] + q[3] * r[1],
                q[0] * r[3] + q[1] * r[2] - q[2] * r[1] + q[3] * r[0]};
-  const double length = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3]);
-  for (double& c : p) c /= length;
+  // Back to unit length: |p|^2 = 1 + e with e at round-off, so one Newton step for
+  // 1/sqrt(1 + e), (3 - |p|^2)/2, is exact to O(e^2) without a root or a division.
+  const double length2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2] + p[3] * p[3];
+  const double inverse_length =
+      std::abs(length2 - 1) < 1e-8 ? 0.5 * (3.0 - length2) : 1.0 / std::sqrt(length2);
+  for (double& component : p) component *= inverse_length;
   return p;
 }
 

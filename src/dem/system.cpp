@@ -135,7 +135,7 @@ Vec3 DemSystem::separation(const Vec3& a, const Vec3& b) const {
   return d;
 }
 
-PairConstants DemSystem::constants(std::uint32_t i, std::uint32_t j) const {
+inline PairConstants DemSystem::constants(std::uint32_t i, std::uint32_t j) const {
   const double m_i = spheres_.mass[i];
   const bool wall = j >= spheres_.size();
   // m_e = m_1 m_2 / (m_1 + m_2); against a fixed wall or sphere the free body's mass (9.1)
@@ -324,21 +324,31 @@ void DemSystem::build_pairs() {
   history_ = std::move(history);
   touching_ = std::move(touching);
   loads_.assign(pairs_.size(), {});
-  // Per sphere, its pairs in pair order.
-  pair_start_.assign(n + 1, 0);
-  for (const Pair& p : pairs_) {
-    ++pair_start_[p.i + 1];
-    if (p.j < n) ++pair_start_[p.j + 1];
-  }
-  for (std::size_t i = 0; i < n; ++i) pair_start_[i + 1] += pair_start_[i];
-  pair_entry_.assign(pair_start_[n], 0);
-  std::vector<long> fill(pair_start_.begin(), pair_start_.end() - 1);
-  for (std::size_t p = 0; p < pairs_.size(); ++p) {
-    pair_entry_[fill[pairs_[p].i]++] = static_cast<long>(2 * p);
-    if (pairs_[p].j < n) pair_entry_[fill[pairs_[p].j]++] = static_cast<long>(2 * p + 1);
-  }
+  index_pairs();
   built_at_ = spheres_.position;
   ++builds_;
+}
+
+void DemSystem::index_pairs() {
+  const std::size_t n = spheres_.size();
+  first_start_.assign(n + 1, 0);
+  second_start_.assign(n + 1, 0);
+  for (const Pair& p : pairs_) {
+    ++first_start_[p.i + 1];
+    if (p.j < n) ++second_start_[p.j + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    first_start_[i + 1] += first_start_[i];
+    second_start_[i + 1] += second_start_[i];
+  }
+  // Slots: each sphere's second-body pairs in pair order, then the wall pairs in pair order.
+  slot_.assign(pairs_.size(), 0);
+  std::vector<long> fill(second_start_.begin(), second_start_.end() - 1);
+  long wall_slot = second_start_[n];
+  for (std::size_t p = 0; p < pairs_.size(); ++p) {
+    const std::uint32_t j = pairs_[p].j;
+    slot_[p] = static_cast<std::uint32_t>(j < n ? fill[j]++ : wall_slot++);
+  }
 }
 
 void DemSystem::suppress_duplicate_triangle_contacts() {
@@ -356,9 +366,7 @@ void DemSystem::suppress_duplicate_triangle_contacts() {
       bool on_face;
     };
     std::vector<Touch> touches;
-    for (long k = pair_start_[i]; k < pair_start_[i + 1]; ++k) {
-      if (pair_entry_[k] % 2 != 0) continue;
-      const long p = pair_entry_[k] / 2;
+    for (long p = first_start_[i]; p < first_start_[i + 1]; ++p) {  // walls are second bodies
       const std::size_t j = pairs_[p].j;
       if (j < first || j >= last) continue;
       const TriangleWall& t = walls_.triangles[j - first];
@@ -384,58 +392,58 @@ void DemSystem::suppress_duplicate_triangle_contacts() {
 
 void DemSystem::compute_loads(double dt) {
   const long n = static_cast<long>(spheres_.size());
-  const long pairs = static_cast<long>(pairs_.size());
   if (!walls_.triangles.empty()) suppress_duplicate_triangle_contacts();
   const bool any_suppressed = !walls_.triangles.empty();
-  // Each pair once: its load and history are its own (no race).
-#pragma omp parallel for schedule(static) if (pairs > 2048)
-  for (long p = 0; p < pairs; ++p) {
-    const Pair& pair = pairs_[p];
-    // Two spheres (most candidates) through the inlined sphere_pair, walls through geometry.
-    const auto g = pair.j < static_cast<std::uint32_t>(n) ? sphere_pair(pair)
-                   : any_suppressed && suppressed_[p]     ? std::nullopt
-                                                          : geometry(pair);
-    if (!g) {  // a contact that has ended forgets its history
-      if (touching_[p]) {
-        history_[p] = {};
-        touching_[p] = 0;
-        loads_[p] = {};
-      }
-      continue;
-    }
-    const bool wall = pair.j >= static_cast<std::uint32_t>(n);
-    const BodyMotion b1{spheres_.velocity[pair.i], spheres_.angular_velocity[pair.i]};
-    const BodyMotion b2 =
-        wall ? BodyMotion{}
-             : BodyMotion{spheres_.velocity[pair.j], spheres_.angular_velocity[pair.j]};
-    loads_[p] = contact_force(constants(pair.i, pair.j), *g, b1, b2, dt, history_[p]);
-    touching_[p] = 1;
-  }
-  // Each sphere gathers gravity and its pairs' loads in pair order (thread-count independent).
+  // Each sphere computes its pairs as the first body in pair order (their loads and histories
+  // are their own: no race), sums its share and stores the second body's.
 #pragma omp parallel for schedule(static) if (n > 1024)
   for (long i = 0; i < n; ++i) {
-    if (spheres_.fixed[i]) {
-      spheres_.force[i] = {};
-      spheres_.torque[i] = {};
-      continue;
-    }
     Vec3 force = spheres_.mass[i] * config_.gravity, torque{};
     if (!external_force_.empty()) {
       force += external_force_[i];
       torque += external_torque_[i];
     }
-    for (long k = pair_start_[i]; k < pair_start_[i + 1]; ++k) {
-      const ContactResult& r = loads_[pair_entry_[k] / 2];
-      if (pair_entry_[k] % 2 == 0) {
-        force += r.force;
-        torque += r.torque_1;
-      } else {
-        force -= r.force;
-        torque += r.torque_2;
+    const BodyMotion b1{spheres_.velocity[i], spheres_.angular_velocity[i]};
+    for (long p = first_start_[i]; p < first_start_[i + 1]; ++p) {
+      const Pair& pair = pairs_[p];
+      // Two spheres (most candidates) through the inlined sphere_pair, walls through geometry.
+      const bool wall = pair.j >= static_cast<std::uint32_t>(n);
+      const auto g = !wall                              ? sphere_pair(pair)
+                     : any_suppressed && suppressed_[p] ? std::nullopt
+                                                        : geometry(pair);
+      if (!g) {  // a contact that has ended forgets its history
+        if (touching_[p]) {
+          history_[p] = {};
+          touching_[p] = 0;
+          loads_[slot_[p]] = {};
+        }
+        continue;
       }
+      const BodyMotion b2 =
+          wall ? BodyMotion{}
+               : BodyMotion{spheres_.velocity[pair.j], spheres_.angular_velocity[pair.j]};
+      const ContactResult r = contact_force(constants(i, pair.j), *g, b1, b2, dt, history_[p]);
+      force += r.force;
+      torque += r.torque_1;
+      loads_[slot_[p]] = {-r.force, r.torque_2};  // scattered stores, read back in order
+      touching_[p] = 1;
     }
-    spheres_.force[i] = force;
-    spheres_.torque[i] = torque;
+    spheres_.force[i] = spheres_.fixed[i] ? Vec3{} : force;
+    spheres_.torque[i] = spheres_.fixed[i] ? Vec3{} : torque;
+  }
+  // Then each free sphere adds what it receives as the second body, in pair order (the same
+  // sums on any thread count).
+#pragma omp parallel for schedule(static) if (n > 1024)
+  for (long j = 0; j < n; ++j) {
+    if (spheres_.fixed[j]) continue;
+    Vec3 force = spheres_.force[j], torque = spheres_.torque[j];
+    for (long k = second_start_[j]; k < second_start_[j + 1]; ++k) {
+      const SecondLoad& load = loads_[k];
+      force += load.force;
+      torque += load.torque;
+    }
+    spheres_.force[j] = force;
+    spheres_.torque[j] = torque;
   }
 }
 
@@ -494,8 +502,6 @@ void DemSystem::save_state(io::CheckpointWriter& out) const {
   out.put("dem/touching", touching_);
   out.put("dem/loads", loads_);
   out.put("dem/suppressed", suppressed_);
-  out.put("dem/pair_start", pair_start_);
-  out.put("dem/pair_entry", pair_entry_);
   out.put("dem/external_force", external_force_);
   out.put("dem/external_torque", external_torque_);
   out.put("dem/wall_impulse", wall_impulse_);
@@ -517,14 +523,13 @@ void DemSystem::load_state(const io::CheckpointReader& in) {
   in.get("dem/touching", touching_);
   in.get("dem/loads", loads_);
   in.get("dem/suppressed", suppressed_);
-  in.get("dem/pair_start", pair_start_);
-  in.get("dem/pair_entry", pair_entry_);
   in.get("dem/external_force", external_force_);
   in.get("dem/external_torque", external_torque_);
   in.get("dem/wall_impulse", wall_impulse_);
   in.get("dem/time", time_);
   in.get("dem/built_at", built_at_);
   in.get("dem/builds", builds_);
+  index_pairs();
 }
 
 void DemSystem::set_external_loads(const std::vector<Vec3>& force,
@@ -549,10 +554,8 @@ std::vector<Vec3> DemSystem::contact_forces() const {
   const std::size_t n = spheres_.size();
   std::vector<Vec3> f(n, Vec3{});
   for (std::size_t i = 0; i < n; ++i) {
-    for (long k = pair_start_[i]; k < pair_start_[i + 1]; ++k) {
-      const ContactResult& r = loads_[pair_entry_[k] / 2];
-      f[i] += pair_entry_[k] % 2 == 0 ? r.force : -r.force;
-    }
+    for (long p = first_start_[i]; p < first_start_[i + 1]; ++p) f[i] -= loads_[slot_[p]].force;
+    for (long k = second_start_[i]; k < second_start_[i + 1]; ++k) f[i] += loads_[k].force;
   }
   return f;
 }
@@ -561,7 +564,7 @@ std::vector<Vec3> DemSystem::wall_forces() const {
   std::vector<Vec3> f(wall_count(), Vec3{});
   const std::size_t n = spheres_.size();
   for (std::size_t p = 0; p < pairs_.size(); ++p) {
-    if (pairs_[p].j >= n) f[pairs_[p].j - n] -= loads_[p].force;  // the wall gets -F
+    if (pairs_[p].j >= n) f[pairs_[p].j - n] += loads_[slot_[p]].force;  // the wall's -F
   }
   return f;
 }

@@ -319,3 +319,23 @@ TEST(DemSystem, ACheckpointContinuesBitForBit) {
   EXPECT_THROW(small.load_state(debris::io::CheckpointReader(path)), std::runtime_error);
   std::filesystem::remove(path);
 }
+
+// The orientation update against the exact rotation about a fixed axis, in both branches of
+// `rotate` (the small-angle series, every DEM step, and sin/cos): after k steps the quaternion
+// is (cos(k a), sin(k a) n) with a = |w| dt / 2, to round-off, and stays unit length.
+TEST(DemBodies, OrientationFollowsTheExactRotation) {
+  const Vec3 axis = (1.0 / std::sqrt(14.0)) * Vec3{1, -2, 3};
+  for (double half : {1e-7, 1e-4, 9e-3, 1.1e-2, 0.3}) {
+    SCOPED_TRACE(half);
+    const double speed = 7.0, dt = 2 * half / speed;
+    Quaternion q{1, 0, 0, 0};
+    const int steps = 1000;
+    for (int k = 0; k < steps; ++k) q = rotate(q, speed * axis, dt);
+    const double angle = steps * half;
+    EXPECT_NEAR(q[0], std::cos(angle), 2e-13);
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(q[a + 1], std::sin(angle) * axis[a], 2e-13);
+    EXPECT_NEAR(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3], 1.0, 1e-14);
+  }
+  const Quaternion q{0.5, 0.5, 0.5, 0.5};
+  EXPECT_EQ(rotate(q, Vec3{}, 1e-3), q);  // no spin: unchanged
+}

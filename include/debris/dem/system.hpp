@@ -119,7 +119,7 @@ class DemSystem {
   void wrap(Vec3& x) const;
   Vec3 separation(const Vec3& a, const Vec3& b) const;  // a - b, minimum image
   // The pair's constants: the model's (base_) with the pair's m_e, R* and G_n.
-  PairConstants constants(std::uint32_t i, std::uint32_t j) const;
+  [[gnu::always_inline]] inline PairConstants constants(std::uint32_t i, std::uint32_t j) const;
   std::optional<ContactGeometry> geometry(const Pair& pair) const;
   // Two spheres (pair.j < number of spheres); defined beside the pair loop, which inlines it.
   [[gnu::always_inline]] inline std::optional<ContactGeometry> sphere_pair(const Pair& pair) const;
@@ -141,12 +141,21 @@ class DemSystem {
   double restitution_factor_ = 0;  // 2 |ln e| / sqrt(pi^2 + ln^2 e)
   std::vector<ContactHistory> history_;
   std::vector<unsigned char> touching_;
-  std::vector<ContactResult> loads_;
+  // What the second body of each pair (sphere j or the wall) receives: -F and T_2, at the
+  // pair's slot: the pairs of each sphere as the second body side by side (sphere order, then
+  // pair order), then the wall pairs. The first body sums its share while the pair is computed.
+  struct SecondLoad {
+    Vec3 force{}, torque{};
+  };
+  std::vector<SecondLoad> loads_;
+  std::vector<std::uint32_t> slot_;  // per pair
   std::vector<Vec3> external_force_, external_torque_;
   Vec3 wall_impulse_{};
   Vec3 wall_force_on_spheres() const;
-  // Per sphere, its pairs in order: pair index * 2 + (0 if the sphere is i, 1 if it is j).
-  std::vector<long> pair_start_, pair_entry_;
+  // Per sphere i: its pairs as the first body, pairs_[first_start_[i] .. first_start_[i + 1]),
+  // and the slots of those where it is the second, [second_start_[i], second_start_[i + 1]).
+  std::vector<long> first_start_, second_start_;
+  void index_pairs();
 };
 
 }  // namespace debris::dem

@@ -21,7 +21,11 @@ class TaitEquation {
   // p = B [(rho/rho_0)^gamma - 1] + p_0, B = rho_0 c_0^2 / gamma (section 4.2).
   double pressure(double rho) const { return b_ * (power(rho / rho0_) - 1.0) + p0_; }
   // c = c_0 (rho/rho_0)^((gamma - 1)/2) (section 4.2).
-  double sound_speed(double rho) const { return c0_ * std::pow(rho / rho0_, 0.5 * (gamma_ - 1.0)); }
+  double sound_speed(double rho) const {
+    const double ratio = rho / rho0_;
+    if (gamma_ == 7.0) return c0_ * (ratio * ratio * ratio);  // (gamma - 1)/2 = 3
+    return c0_ * std::pow(ratio, 0.5 * (gamma_ - 1.0));
+  }
   // rho = rho_0 [(p - p_0) gamma / (rho_0 c_0^2) + 1]^(1/gamma), for the markers (section 4.2);
   // pressures below the tension limit -B give the density floor 0.
   double density(double p) const {
