@@ -500,7 +500,7 @@ void DemSystem::save_state(io::CheckpointWriter& out) const {
   out.put("dem/pairs", pairs_);
   out.put("dem/history", history_);
   out.put("dem/touching", touching_);
-  out.put("dem/loads", loads_);
+  out.put("dem/second_loads", loads_);  // -F and T_2 per slot (before: "dem/loads", per pair)
   out.put("dem/suppressed", suppressed_);
   out.put("dem/external_force", external_force_);
   out.put("dem/external_torque", external_torque_);
@@ -521,7 +521,7 @@ void DemSystem::load_state(const io::CheckpointReader& in) {
   in.get("dem/pairs", pairs_);
   in.get("dem/history", history_);
   in.get("dem/touching", touching_);
-  in.get("dem/loads", loads_);
+  in.get("dem/second_loads", loads_);
   in.get("dem/suppressed", suppressed_);
   in.get("dem/external_force", external_force_);
   in.get("dem/external_torque", external_torque_);
@@ -529,6 +529,11 @@ void DemSystem::load_state(const io::CheckpointReader& in) {
   in.get("dem/time", time_);
   in.get("dem/built_at", built_at_);
   in.get("dem/builds", builds_);
+  const std::size_t pairs = pairs_.size();
+  if (history_.size() != pairs || touching_.size() != pairs || loads_.size() != pairs ||
+      suppressed_.size() > pairs)
+    throw std::runtime_error("checkpoint: DEM pair arrays of different lengths (" +
+                             std::to_string(pairs) + " pairs)");
   index_pairs();
 }
 

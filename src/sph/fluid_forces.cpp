@@ -179,27 +179,41 @@ struct FluidLoop {
     return t;
   }
 
-  // Particle i's pairs with the markers of one set, packed in c.
-  void marker_pairs(long i, CellCandidates& c, const MarkerSet& m, Accumulator& acc) const {
+  // Particle i's pairs with the markers of one set, packed in c: as the fluid pairs, the terms
+  // of a vectorised pass into per-pair arrays, then summed in a fixed order.
+  void marker_pairs(long i, CellCandidates& c, const MarkerSet& m, PairTerms& t,
+                    Accumulator& acc) const {
     if (c.count == 0) return;
     const double xi = f.x[i], yi = f.y[i], zi = f.z[i];
     c.select(xi, yi, zi, support2, ~std::uint32_t{0});
     const MarkerSide side = marker_side(i);
-    double ax = 0, ay = 0, az = 0, continuity = 0;
-    for (int n = 0; n < c.hits; ++n) {
-      const std::uint32_t h = c.hit[n];
-      const MarkerTerm t =
-          marker_term(m, c.j[h], side, xi - c.x[h], yi - c.y[h], zi - c.z[h], c.r2[h]);
-      ax += t.ax;
-      ay += t.ay;
-      az += t.az;
-      continuity += t.continuity;
+    const int count = c.hits;
+    t.reserve(static_cast<std::size_t>(c.count));
+    const std::uint32_t* __restrict hit = c.hit.data();
+    const std::uint32_t* __restrict cj = c.j.data();
+    const double* __restrict cx = c.x.data();
+    const double* __restrict cy = c.y.data();
+    const double* __restrict cz = c.z.data();
+    const double* __restrict cr = c.r2.data();
+    double* __restrict t_cont = t.continuity.data();
+    double* __restrict t_ax = t.ax.data();
+    double* __restrict t_ay = t.ay.data();
+    double* __restrict t_az = t.az.data();
+#pragma omp simd
+    for (int n = 0; n < count; ++n) {
+      const std::uint32_t h = hit[n];
+      const MarkerTerm term =
+          marker_term(m, cj[h], side, xi - cx[h], yi - cy[h], zi - cz[h], cr[h]);
+      t_cont[n] = term.continuity;
+      t_ax[n] = term.ax;
+      t_ay[n] = term.ay;
+      t_az[n] = term.az;
     }
-    acc.ax += ax;
-    acc.ay += ay;
-    acc.az += az;
-    acc.continuity += continuity;
-    acc.pairs += c.hits;
+    acc.ax += fixed_order_sum(t_ax, count);
+    acc.ay += fixed_order_sum(t_ay, count);
+    acc.az += fixed_order_sum(t_az, count);
+    acc.continuity += fixed_order_sum(t_cont, count);
+    acc.pairs += count;
   }
 
   // f_k = -sum_i m_i a_ik for every marker k of `set`, its fluid neighbours gathered in packing
@@ -210,18 +224,33 @@ struct FluidLoop {
         grid, fluid_cells, f, m, p.fluid_reach, [&](long k, CellCandidates& c) {
           const double xk = m.x[k], yk = m.y[k], zk = m.z[k];
           c.select(xk, yk, zk, support2, ~std::uint32_t{0});
-          double fx = 0, fy = 0, fz = 0;
-          for (int n = 0; n < c.hits; ++n) {
-            const std::uint32_t h = c.hit[n], i = c.j[h];
-            const MarkerTerm t = marker_term(m, static_cast<std::uint32_t>(k), marker_side(i),
-                                             c.x[h] - xk, c.y[h] - yk, c.z[h] - zk, c.r2[h]);
-            fx -= f.mass[i] * t.ax;
-            fy -= f.mass[i] * t.ay;
-            fz -= f.mass[i] * t.az;
+          // The pair terms of a vectorised pass, then summed in a fixed order (a scratch per
+          // thread).
+          thread_local PairTerms t;
+          const int count = c.hits;
+          t.reserve(static_cast<std::size_t>(c.count));
+          const std::uint32_t* __restrict hit = c.hit.data();
+          const std::uint32_t* __restrict cj = c.j.data();
+          const double* __restrict cx = c.x.data();
+          const double* __restrict cy = c.y.data();
+          const double* __restrict cz = c.z.data();
+          const double* __restrict cr = c.r2.data();
+          const double* __restrict mass = f.mass.data();
+          double* __restrict t_ax = t.ax.data();
+          double* __restrict t_ay = t.ay.data();
+          double* __restrict t_az = t.az.data();
+#pragma omp simd
+          for (int n = 0; n < count; ++n) {
+            const std::uint32_t h = hit[n], i = cj[h];
+            const MarkerTerm term = marker_term(m, static_cast<std::uint32_t>(k), marker_side(i),
+                                                cx[h] - xk, cy[h] - yk, cz[h] - zk, cr[h]);
+            t_ax[n] = -mass[i] * term.ax;
+            t_ay[n] = -mass[i] * term.ay;
+            t_az[n] = -mass[i] * term.az;
           }
-          force_x[k] = fx;
-          force_y[k] = fy;
-          force_z[k] = fz;
+          force_x[k] = fixed_order_sum(t_ax, count);
+          force_y[k] = fixed_order_sum(t_ay, count);
+          force_z[k] = fixed_order_sum(t_az, count);
         });
   }
 
@@ -265,8 +294,8 @@ struct FluidLoop {
         }
         for (long i = b; i < e; ++i) {
           Accumulator acc = fluid_pairs(i, fluid, terms, inv_rho.data(), p_rho2.data());
-          if (!walls.empty()) marker_pairs(i, wall_markers, *walls.markers, acc);
-          if (!bodies.empty()) marker_pairs(i, body_markers, *bodies.markers, acc);
+          if (!walls.empty()) marker_pairs(i, wall_markers, *walls.markers, terms, acc);
+          if (!bodies.empty()) marker_pairs(i, body_markers, *bodies.markers, terms, acc);
           out.density_rate[i] = f.density[i] * acc.continuity + diffusion_scale * acc.diffusion;
           out.ax[i] = acc.ax + p.gravity[0];
           out.ay[i] = acc.ay + p.gravity[1];
