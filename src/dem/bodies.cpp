@@ -48,8 +48,9 @@ Quaternion rotate(const Quaternion& q, const Vec3& w, double dt) {
   const double half2 = 0.25 * speed2 * dt * dt;
   double c, s;  // cos a and sin a / |w|
   if (half2 < 1e-4) {
-    c = 1 - half2 / 2 * (1 - half2 / 12 * (1 - half2 / 30));
-    s = 0.5 * dt * (1 - half2 / 6 * (1 - half2 / 20));
+    // Products by the reciprocals (no division on this path).
+    c = 1 - 0.5 * half2 * (1 - (1.0 / 12) * half2 * (1 - (1.0 / 30) * half2));
+    s = 0.5 * dt * (1 - (1.0 / 6) * half2 * (1 - (1.0 / 20) * half2));
   } else {
     const double speed = std::sqrt(speed2), half = 0.5 * speed * dt;
     c = std::cos(half);
