@@ -24,6 +24,18 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
   return dir;
 }
 
+// Removes a test's folder while a daemon may still be deleting files in it (a finished run's
+// checkpoints): an entry that vanishes under remove_all is retried, not an error.
+inline void remove_dir(const std::filesystem::path& dir) {
+  for (int attempt = 0; attempt < 50; ++attempt) {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+    if (!ec) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::filesystem::remove_all(dir);  // still failing: let the error through
+}
+
 class DaemonProcess {
  public:
   // `extra`: more options for debrisd (--tokens, --tls-cert, ...); `listen` its address.

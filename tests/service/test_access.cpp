@@ -124,7 +124,7 @@ TEST(Access, UsersSeeOnlyTheirOwnRunsAndTheAdminSeesAll) {
       << test_support::read_text(dir / "cli.out");
   EXPECT_EQ(run_cli("DEBRIS_TOKEN_FILE=" + (dir / "nothing").string(), server, dir), 2);
   EXPECT_TRUE(daemon.alive());
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 TEST(Access, AMalformedTokensFileStopsTheDaemonNamingTheLine) {
@@ -136,7 +136,7 @@ TEST(Access, AMalformedTokensFileStopsTheDaemonNamingTheLine) {
       std::runtime_error);
   const auto log = test_support::read_text(dir / "data" / "debrisd.log");
   EXPECT_NE(log.find("line 2: the hash must be 64 lowercase hex digits"), std::string::npos) << log;
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 TEST(Access, WithoutTlsOnlyLoopback) {
@@ -145,7 +145,7 @@ TEST(Access, WithoutTlsOnlyLoopback) {
                std::runtime_error);
   const auto log = test_support::read_text(dir / "data" / "debrisd.log");
   EXPECT_NE(log.find("a non-loopback address needs TLS"), std::string::npos) << log;
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 // A self-signed certificate for 127.0.0.1 (the openssl command line, Debian's `openssl`).
@@ -189,7 +189,7 @@ TEST(Access, TlsAndMutualTls) {
   client::Client without(daemon.address(), {"", server_pem, "", ""});
   EXPECT_NE(test_support::code_of([&] { without.list(); }), grpc::StatusCode::OK);
   EXPECT_TRUE(daemon.alive());
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 // SIGHUP reads the tokens file again: a revoked token stops working and a new one works, with
@@ -225,5 +225,5 @@ TEST(Access, SighupReloadsTheTokens) {
             std::string::npos);
   EXPECT_TRUE(carol.list().empty());
   EXPECT_TRUE(daemon.alive());
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }

@@ -59,7 +59,7 @@ TEST(Cli, ValidateAndLocalRun) {
   const auto run = cli("run " + good + " -o " + (dir / "out").string(), dir);
   EXPECT_EQ(run.code, 0) << run.out;
   EXPECT_EQ(io::list_snapshots(dir / "out/result.h5").size(), 4u);
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 // The particle example validates and runs locally (its first millisecond).
@@ -78,7 +78,7 @@ TEST(Cli, ParticlesExampleLocalRun) {
   std::vector<long> shape;
   (void)io::read_field(dir / "out/result.h5", 1, "velocity", shape);
   EXPECT_EQ(shape, (std::vector<long>{6400, 3}));
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 // The boulder example runs locally with its gauges as CSV: a header with units, one row at
@@ -99,7 +99,7 @@ TEST(Cli, BoulderExampleWritesItsGaugesAsCsv) {
   int rows = 0;
   while (std::getline(csv, row)) ++rows;
   EXPECT_EQ(rows, 3);
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 TEST(Cli, ExitCodesAgainstADaemon) {
@@ -133,5 +133,5 @@ TEST(Cli, ExitCodesAgainstADaemon) {
   EXPECT_EQ(watched.code, 0);
   EXPECT_NE(watched.out.find("\"progress\""), std::string::npos);
   EXPECT_EQ(cli(server + "cancel " + id, dir).code, 6) << "already finished";
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }

@@ -191,5 +191,5 @@ TEST(Fuzz, MutatedScenariosGetClearErrorsAndTheDaemonServesOn) {
     EXPECT_TRUE(run.state() == v1::CANCELLED || run.state() == v1::SUCCEEDED ||
                 run.state() == v1::FAILED)
         << run.id();
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }

@@ -10,5 +10,5 @@ TEST(Service, HealthServiceAnswersServing) {
   debris::test_support::DaemonProcess daemon(dir);
   debris::client::Client c(daemon.address());
   EXPECT_TRUE(c.serving());
-  std::filesystem::remove_all(dir);
+  debris::test_support::remove_dir(dir);
 }

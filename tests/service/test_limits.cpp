@@ -59,7 +59,7 @@ TEST(Limits, SubmitChecksSizeTimeOutputAndRunsPerUser) {
   const auto second = c.submit(test_support::flume(108, 6, 0.3));
   EXPECT_EQ(wait_final(c, second.id()).state(), v1::SUCCEEDED);
   EXPECT_TRUE(daemon.alive());
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 TEST(Limits, WallTimeStopsARunAndKeepsItsResults) {
@@ -75,7 +75,7 @@ TEST(Limits, WallTimeStopsARunAndKeepsItsResults) {
   // A short run is not touched.
   const auto quick = c.submit(test_support::flume(108, 6, 0.3));
   EXPECT_EQ(wait_final(c, quick.id()).state(), v1::SUCCEEDED);
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 TEST(Limits, OldFinishedRunsAreRemovedAndLargeRequestsRefused) {
@@ -98,5 +98,5 @@ TEST(Limits, OldFinishedRunsAreRemovedAndLargeRequestsRefused) {
   EXPECT_EQ(failure([&] { c.submit(big); }).first, grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_TRUE(c.list().empty());
   EXPECT_TRUE(daemon.alive());
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }

@@ -76,7 +76,7 @@ TEST(ManyClients, FiftyWatchersAndPollersLoseNothingAndLeaveNoMemory) {
   // No growth beyond allocator noise, 8 MB, after fifty more sessions (measured 0.4 MB).
   EXPECT_LT(after - before, 8 * 1024);
   EXPECT_TRUE(daemon.alive());
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 // A full disk for the results (no file may grow past 1 MB: the result file's writes fail):
@@ -97,5 +97,5 @@ TEST(DiskFull, ARunThatCannotWriteFailsAndTheDaemonServesOn) {
   EXPECT_EQ(c.get(small.id()).state(), v1::SUCCEEDED);
   EXPECT_EQ(c.list().size(), 2u);
   EXPECT_TRUE(daemon.alive());
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }

@@ -106,5 +106,5 @@ TEST(Observability, MetricsJsonLogsAndVersion) {
   const auto out = dir / "version.txt";
   ASSERT_EQ(std::system((std::string(DEBRISD_PATH) + " --version > " + out.string()).c_str()), 0);
   EXPECT_EQ(test_support::read_text(out), std::string("debrisd ") + DEBRIS_VERSION + "\n");
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }

@@ -83,7 +83,7 @@ void kill_and_resume(v1::Scenario scenario, const std::string& name) {
   for (std::size_t k = 0; k < expected.size(); ++k) expected[k] = static_cast<int>(k);
   EXPECT_EQ(snapshots, expected);
   EXPECT_TRUE(resumed);
-  fs::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 }  // namespace
@@ -153,5 +153,5 @@ TEST(Resume, ResultsFetchedDuringARunAreAlwaysWholeFiles) {
               checkpoint_copies);
   EXPECT_GE(fetched, 3u) << "the run ended before the fetches could overlap it";
   EXPECT_GT(checkpoint_copies, 0u);
-  fs::remove_all(dir);
+  test_support::remove_dir(dir);
 }

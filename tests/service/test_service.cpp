@@ -93,7 +93,7 @@ TEST(Service, SubmitWatchFetchMatchesLocalRun) {
   EXPECT_TRUE(std::filesystem::exists(run.result_dir() + "/result.xdmf"));
   EXPECT_TRUE(std::filesystem::exists(run.result_dir() + "/scenario.json"));
   EXPECT_TRUE(std::filesystem::exists(run.result_dir() + "/run.log"));
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 TEST(Service, InvalidScenarioIsRejectedAndNothingQueued) {
@@ -117,7 +117,7 @@ TEST(Service, InvalidScenarioIsRejectedAndNothingQueued) {
   EXPECT_EQ(report.errors(0).field(), "shallow.material.bed_friction_deg");
   EXPECT_TRUE(c.validate(small()).valid());
   EXPECT_TRUE(c.list().empty());
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 TEST(Service, CancelRunningRunKeepsPartialResults) {
@@ -137,7 +137,7 @@ TEST(Service, CancelRunningRunKeepsPartialResults) {
   EXPECT_GE(partial.index, 1) << "the state at cancellation is kept as a snapshot";
   EXPECT_EQ(test_support::code_of([&] { c.cancel(run.id()); }),
             grpc::StatusCode::FAILED_PRECONDITION);
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 TEST(Service, QueuedRunsSurviveARestart) {
@@ -162,7 +162,7 @@ TEST(Service, QueuedRunsSurviveARestart) {
   }
   // Submission order is kept: the first run was interrupted and started again.
   EXPECT_EQ(c.get(ids[0]).attempts(), 2);
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 TEST(Service, KilledDaemonRerunsTheInterruptedRun) {
@@ -192,7 +192,7 @@ TEST(Service, KilledDaemonRerunsTheInterruptedRun) {
   });
   EXPECT_TRUE(requeued);
   EXPECT_EQ(io::list_snapshots(run.result_dir() + "/result.h5").size(), 6u);
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 TEST(Service, TwoWatchersSeeTheSameEventsAndADisconnectDisturbsNothing) {
@@ -232,7 +232,7 @@ TEST(Service, TwoWatchersSeeTheSameEventsAndADisconnectDisturbsNothing) {
   });
   EXPECT_TRUE(opened_with_current);
   EXPECT_EQ(rest, std::vector<std::string>(a.begin() + 4, a.end()));
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 TEST(Service, ErrorsListingAndDeletion) {
@@ -265,7 +265,7 @@ TEST(Service, ErrorsListingAndDeletion) {
   EXPECT_EQ(test_support::code_of([&] { c.get(done.id()); }), grpc::StatusCode::NOT_FOUND);
   EXPECT_FALSE(std::filesystem::exists(done.result_dir()));
   EXPECT_TRUE(daemon.alive());
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 TEST(Service, SpectralRunThroughTheDaemon) {
@@ -290,7 +290,7 @@ TEST(Service, SpectralRunThroughTheDaemon) {
   text << xdmf.rdbuf();
   EXPECT_NE(text.str().find("Center=\"Node\""), std::string::npos);
   EXPECT_NE(text.str().find("NumberOfElements=\"5184\""), std::string::npos);  // 81 x 8 x 8
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 // The particle model through the same daemon path: a small tank, particle fields {n} and
@@ -328,7 +328,7 @@ TEST(Service, ParticlesRunThroughTheDaemon) {
   const auto points = io::read_field(file, snapshots.back().index, "points", shape);
   EXPECT_EQ(shape, (std::vector<long>{400, 3}));
   for (double v : points.values) EXPECT_TRUE(std::isfinite(v));
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
 
 // The boulders of a snapshot come through ReadSnapshot as fields "boulders/<name>", and
@@ -368,5 +368,5 @@ TEST(Service, BouldersThroughReadSnapshotAndFetch) {
   H5Sclose(space);
   H5Dclose(set);
   H5Fclose(file);
-  std::filesystem::remove_all(dir);
+  test_support::remove_dir(dir);
 }
