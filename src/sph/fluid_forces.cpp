@@ -20,7 +20,7 @@ struct Accumulator {
   long pairs = 0;
 };
 
-constexpr long kGroup = 3;
+constexpr long kGroup = kGroupCells;
 
 // The terms of one particle's pairs, one entry per pair, summed afterwards.
 struct PairTerms {
@@ -365,6 +365,39 @@ void marker_reactions(const GridGeometry& grid, const ParticleSet& fluid,
     loop.reactions(markers, force_x.data(), force_y.data(), force_z.data());
     return 0;
   });
+}
+
+std::vector<std::uint8_t> groups_near_markers(const GridGeometry& grid,
+                                              const CellRanges& marker_cells, double reach) {
+  // The cells holding markers, dilated axis by axis (a box is separable): a group starting at
+  // cell g covers g .. g + kGroup - 1 along x, so it is near a marker cell m when, along x,
+  // m lies in [g - k, g + kGroup - 1 + k], and along y and z in [g - k, g + k], with k the
+  // reach in cells plus one (a bound on a cell face).
+  const long cells = grid.cell_count();
+  std::vector<std::uint8_t> near(static_cast<std::size_t>(cells)), dilated(near.size());
+  for (long c = 0; c < cells; ++c) near[c] = marker_cells.start[c + 1] > marker_cells.start[c];
+  const std::array<long, 3> n{grid.cells[0], grid.cells[1], grid.cells[2]};
+  const std::array<long, 3> stride{1, n[0], n[0] * n[1]};
+  for (int a = 0; a < 3; ++a) {
+    const long k = static_cast<long>(std::ceil(reach / grid.cell_size[a])) + 1;
+    const long above = a == 0 ? kGroup - 1 + k : k;
+    for (long c = 0; c < cells; ++c) {
+      const long i = c / stride[a] % n[a], base = c - i * stride[a];
+      std::uint8_t any = 0;
+      for (long m = i - k; m <= i + above && !any; ++m) {
+        long w = m;
+        if (grid.periodic[a]) {
+          w = (m % n[a] + n[a]) % n[a];
+        } else if (m < 0 || m >= n[a]) {
+          continue;
+        }
+        any = near[base + w * stride[a]];
+      }
+      dilated[c] = any;
+    }
+    near.swap(dilated);
+  }
+  return near;
 }
 
 }  // namespace debris::sph

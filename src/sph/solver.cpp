@@ -56,6 +56,11 @@ std::vector<Plate> normalised(std::vector<Plate> plates) {
 
 double squared_speed(double vx, double vy, double vz) { return vx * vx + vy * vy + vz * vz; }
 
+// The largest search radius: the support 2h plus the drift allowed between sorts (section 3).
+double search_reach(const Config& c) {
+  return 2.0 * c.numerics.h_over_dx * c.spacing * (1.0 + 0.5 * c.numerics.skin);
+}
+
 }  // namespace
 
 GridGeometry neighbour_grid(const Config& c, const MarkerSet& markers) {
@@ -76,8 +81,7 @@ GridGeometry neighbour_grid(const Config& c, const MarkerSet& markers) {
     upper[a] = std::nextafter(upper[a], std::numeric_limits<double>::infinity());
   }
   // Cells of half the support; searches reach the support plus the drift allowed between sorts.
-  return GridGeometry::make(lower, upper, c.periodic, 0.5 * support,
-                            support * (1.0 + 0.5 * c.numerics.skin));
+  return GridGeometry::make(lower, upper, c.periodic, 0.5 * support, search_reach(c));
 }
 
 ParticleSolver::ParticleSolver(const Config& config, ParticleSet fluid, MarkerSet markers,
@@ -125,6 +129,8 @@ ParticleSolver::ParticleSolver(const Config& config, ParticleSet fluid, MarkerSe
   markers_.permute(order);
   markers_.cell.swap(cells);
   markers_.shrink_to_fit();
+  // The groups of fluid cells that may meet a wall marker; the others skip the walls' cells.
+  near_walls_ = groups_near_markers(grid_, marker_cells_, search_reach(config_));
   if (boulders.spheres.size() > 0) add_boulders(std::move(boulders));
   wrap_periodic();
   remove_escaped();
@@ -309,7 +315,7 @@ void ParticleSolver::evaluate_forces() {
                            support + drift_, eos_, config_.gravity,
                            boulder_markers_.acceleration());
   }
-  const MarkerCells walls{&markers_, &marker_cells_},
+  const MarkerCells walls{&markers_, &marker_cells_, near_walls_.data()},
       body_cells{&bodies, &boulder_markers_.cells(), boulder_markers_.near_bodies().data()};
   const auto start = std::chrono::steady_clock::now();
   pairs_ = fluid_forces(grid_, fluid_, fluid_cells_, walls, body_cells, force_parameters_);
@@ -748,7 +754,8 @@ std::string ParticleSolver::state_problem() const {
 
 std::size_t ParticleSolver::bytes() const {
   return fluid_.bytes() + markers_.bytes() + boulder_markers_.bytes() +
-         (fluid_cells_.start.capacity() + marker_cells_.start.capacity()) * sizeof(std::uint32_t);
+         (fluid_cells_.start.capacity() + marker_cells_.start.capacity()) * sizeof(std::uint32_t) +
+         near_walls_.capacity();
 }
 
 }  // namespace debris::sph

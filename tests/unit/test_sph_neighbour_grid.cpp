@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "debris/sph/config.hpp"
+#include "debris/sph/fluid_forces.hpp"
 #include "debris/sph/geometry.hpp"
 #include "debris/sph/neighbour_grid.hpp"
 #include "debris/sph/pair_buffer.hpp"
@@ -523,3 +524,65 @@ TEST(SphNeighbourGrid, SolverFindsPairsAcrossAPeriodicFaceBetweenSorts) {
 }
 
 }  // namespace
+
+// The groups that skip the wall markers (groups_near_markers) have none within the support of
+// any particle they may hold: particles lie in the group's cells, or up to the drift allowed
+// between sorts outside them. Checked against every marker by distance, on a closed grid and on
+// one periodic in x and y, with markers in a slab, in a blob, and outside a closed face.
+TEST(SphNeighbourGrid, GroupsFarFromTheMarkersHaveNoMarkerInReach) {
+  constexpr double kSkin = 0.4;
+  const double reach = kSupport * (1 + 0.5 * kSkin), drift = reach - kSupport;
+  for (const Axes periodic : {Axes{false, false, false}, Axes{true, true, false}}) {
+    // A box of 12 x 10 x 10 supports, so that the reach leaves part of it far from the markers.
+    const Vec3 lower = kLower, upper{kLower[0] + 1.2, kLower[1] + 1.0, kLower[2] + 1.0};
+    const GridGeometry g = GridGeometry::make(lower, upper, periodic, 0.5 * kSupport, reach);
+    Points m = random_points(400, lower, {upper[0], upper[1], lower[2] + 0.3 * kSupport}, 3);
+    const Points blob = random_points(100, {0.3, 0.5, 0.8}, {0.35, 0.55, 0.85}, 5);
+    const Points outside = random_points(50, {lower[0] - 0.2 * kSupport, 0.4, 0.6},
+                                         {lower[0] - 0.1 * kSupport, 0.6, 0.7}, 9);
+    for (const Points* extra : {&blob, &outside}) {
+      m.x.insert(m.x.end(), extra->x.begin(), extra->x.end());
+      m.y.insert(m.y.end(), extra->y.begin(), extra->y.end());
+      m.z.insert(m.z.end(), extra->z.begin(), extra->z.end());
+    }
+    const Sorted s = sort(g, m);
+    const std::vector<std::uint8_t> near = groups_near_markers(g, s.ranges, reach);
+    ASSERT_EQ(near.size(), static_cast<std::size_t>(g.cell_count()));
+    const auto gap = [&](int a, double v, double lo, double hi) {
+      // Distance from v to [lo, hi] along axis a, by the nearest image where periodic.
+      const double length = g.upper[a] - g.lower[a];
+      double best = std::numeric_limits<double>::infinity();
+      for (double shift : {-length, 0.0, length}) {
+        if (shift != 0 && !g.periodic[a]) continue;
+        const double w = v + shift;
+        best = std::min(best, w < lo ? lo - w : w > hi ? w - hi : 0.0);
+      }
+      return best;
+    };
+    long skipped = 0;
+    for (long c = 0; c < g.cell_count(); ++c) {
+      const long ix = c % g.cells[0], iy = c / g.cells[0] % g.cells[1],
+                 iz = c / g.cells[0] / g.cells[1];
+      const long last = std::min<long>(ix + kGroupCells, g.cells[0]);  // the group's cells
+      const std::array<double, 3> lo{g.lower[0] + ix * g.cell_size[0] - drift,
+                                     g.lower[1] + iy * g.cell_size[1] - drift,
+                                     g.lower[2] + iz * g.cell_size[2] - drift};
+      const std::array<double, 3> hi{g.lower[0] + last * g.cell_size[0] + drift,
+                                     g.lower[1] + (iy + 1) * g.cell_size[1] + drift,
+                                     g.lower[2] + (iz + 1) * g.cell_size[2] + drift};
+      bool in_reach = false;
+      for (std::size_t k = 0; k < s.points.size() && !in_reach; ++k) {
+        const double dx = gap(0, s.points.x[k], lo[0], hi[0]);
+        const double dy = gap(1, s.points.y[k], lo[1], hi[1]);
+        const double dz = gap(2, s.points.z[k], lo[2], hi[2]);
+        in_reach = dx * dx + dy * dy + dz * dz < kSupport * kSupport;
+      }
+      if (in_reach) {
+        ASSERT_EQ(near[c], 1) << "cell " << c << " (" << ix << ", " << iy << ", " << iz << ")";
+      }
+      skipped += near[c] == 0;
+    }
+    // The mask is not vacuous: a good part of the grid skips the markers.
+    EXPECT_GT(skipped, g.cell_count() / 5);
+  }
+}

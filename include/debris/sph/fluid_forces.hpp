@@ -43,6 +43,18 @@ struct MarkerCells {
 long fluid_forces(const GridGeometry& grid, ParticleSet& fluid, const CellRanges& fluid_cells,
                   MarkerCells walls, MarkerCells bodies, const FluidForceParameters& p);
 
+// The pair loop takes the fluid cells in groups of this many along x; a group shares its
+// packed candidates.
+inline constexpr long kGroupCells = 3;
+
+// Per grid cell: 1 where a group of fluid cells of the pair loop starting at that cell may have
+// one of the markers sorted into `marker_cells` within the support of its particles, 0
+// elsewhere; the `near` of MarkerCells for markers that never move (the walls). `reach` is the
+// largest distance from a group's cells at which such a pair can form: the support plus the
+// drift its particles may have made since they were sorted into their cells.
+std::vector<std::uint8_t> groups_near_markers(const GridGeometry& grid,
+                                              const CellRanges& marker_cells, double reach);
+
 // The reaction of the fluid on every marker of `markers` (section 10.2): f_k = -sum_i m_i a_ik
 // over the fluid neighbours i of marker k, where a_ik is the acceleration fluid_forces gives i
 // from k, computed by the same function, so that each pair's force and reaction cancel. Writes
