@@ -23,6 +23,9 @@ void check_common(const Config& c, const std::string& solver) {
     invalid("bed_friction must lie in [0, 90) degrees");
   if (!(c.internal_friction >= 0 && c.internal_friction < right_angle))
     invalid("internal_friction must lie in [0, 90) degrees");
+  const double tolerance = c.earth_pressure.implicit_tolerance;
+  if (!(tolerance > 0 && tolerance <= 0.1))
+    invalid("earth_pressure.implicit_tolerance must lie in (0, 0.1]");
 }
 
 }  // namespace debris::shallow

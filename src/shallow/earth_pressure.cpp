@@ -91,4 +91,11 @@ double EarthPressure::max_divergence_slope() const {
   return mode_ == EarthPressureMode::regularised ? (k_pass_ - k_act_) / (2.0 * eps_div_) : 0.0;
 }
 
+double EarthPressure::divergence_slope(double div, double speed) const {
+  if (mode_ != EarthPressureMode::regularised) return 0.0;
+  if (hydrostatic_at_rest_ && speed < speed_at_rest_) return 0.0;
+  const double t = std::tanh(div / eps_div_);
+  return -0.5 * (k_pass_ - k_act_) / eps_div_ * (1.0 - t * t);  // d/d div of the tanh form
+}
+
 }  // namespace debris::shallow

@@ -187,6 +187,34 @@ TEST(Scenario, SmpmShockFilterIsReadAndChecked) {
   EXPECT_EQ(c.smpm.shock_filter.width, 1.0);
 }
 
+TEST(Scenario, RegularisedKIsImplicitForSmpmAndExplicitForFiniteVolume) {
+  auto s = scenario::load_scenario_file(examples / "flume_smpm.json");
+  auto* k = s.mutable_shallow()->mutable_earth_pressure();
+  k->set_mode(v1::EarthPressure::REGULARISED);
+  shallow::Config c = scenario::shallow_config(s.shallow());
+  EXPECT_TRUE(c.earth_pressure.implicit);
+  EXPECT_EQ(c.earth_pressure.implicit_tolerance, 1e-4);
+  k->set_implicit_tolerance(0.5);
+  EXPECT_EQ(first_error(s).rfind("shallow.earth_pressure.implicit_tolerance", 0), 0u)
+      << first_error(s);
+  k->set_implicit_tolerance(1e-6);
+  k->set_implicit(false);
+  EXPECT_EQ(first_error(s), "");
+  c = scenario::shallow_config(s.shallow());
+  EXPECT_FALSE(c.earth_pressure.implicit);
+  EXPECT_EQ(c.earth_pressure.implicit_tolerance, 1e-6);
+  // The finite-volume solver has the explicit treatment only, and says so.
+  s.mutable_shallow()->mutable_numerics()->set_solver(v1::ShallowNumerics::FINITE_VOLUME);
+  s.mutable_shallow()->mutable_grid()->set_cells_x(108);
+  s.mutable_shallow()->mutable_grid()->set_cells_y(18);
+  EXPECT_EQ(first_error(s), "");
+  EXPECT_FALSE(scenario::shallow_config(s.shallow()).earth_pressure.implicit);
+  k->set_implicit(true);
+  EXPECT_EQ(first_error(s).rfind("shallow.earth_pressure.implicit", 0), 0u) << first_error(s);
+  k->clear_implicit();
+  EXPECT_FALSE(scenario::shallow_config(s.shallow()).earth_pressure.implicit);
+}
+
 TEST(Scenario, SmpmSubcellBlendingIsOnByDefaultAndChecked) {
   auto s = scenario::load_scenario_file(examples / "flume_smpm.json");
   auto* smpm = s.mutable_shallow()->mutable_numerics()->mutable_smpm();

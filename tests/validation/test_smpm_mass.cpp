@@ -137,18 +137,27 @@ TEST(SmpmMass, LayerWithThinningRearEdgeSlidesOffA35DegreeSlope) {
   EXPECT_LE(std::abs(s.volume() + out - v0) / v0, 1e-12);
 }
 
-TEST(SmpmThreads, BitwiseIdenticalForOneAndTwoThreads) {
+// With the regularised k treated implicitly as well (its conjugate gradients sum in order).
+void expect_bitwise_identical_for_one_and_two_threads(bool implicit_regularised) {
   const int saved = omp_get_max_threads();
   std::vector<double> h[2], hu[2], hv[2];
   runtime::Diagnostics d[2];
   double dt[2];
   for (int t = 0; t < 2; ++t) {
     omp_set_num_threads(t + 1);
-    shallow::smpm::SpectralSolver s(
-        cylinder_config(4, BoundaryType::no_slip_wall, shallow::EarthPressureMode::active_passive));
-    long blended = 0;
-    run_sim_to(s, 0.1, [&] { blended += s.subcell_blended_count(); });
+    shallow::Config c =
+        cylinder_config(4, BoundaryType::no_slip_wall,
+                        implicit_regularised ? shallow::EarthPressureMode::regularised
+                                             : shallow::EarthPressureMode::active_passive);
+    c.earth_pressure.implicit = implicit_regularised;
+    shallow::smpm::SpectralSolver s(c);
+    long blended = 0, iterations = 0;
+    run_sim_to(s, 0.1, [&] {
+      blended += s.subcell_blended_count();
+      iterations += s.pressure_iterations();
+    });
     EXPECT_GT(blended, 0);  // the subcell blending (on by default) is part of what is compared
+    EXPECT_EQ(iterations > 0, implicit_regularised);
     h[t] = s.depth();
     hu[t] = s.momentum_x();
     hv[t] = s.momentum_y();
@@ -161,6 +170,14 @@ TEST(SmpmThreads, BitwiseIdenticalForOneAndTwoThreads) {
   EXPECT_EQ(hv[0], hv[1]);
   EXPECT_EQ(d[0], d[1]);  // diagnostics sum per subdomain, then subdomains in order
   EXPECT_EQ(dt[0], dt[1]);
+}
+
+TEST(SmpmThreads, BitwiseIdenticalForOneAndTwoThreads) {
+  expect_bitwise_identical_for_one_and_two_threads(false);
+}
+
+TEST(SmpmThreads, BitwiseIdenticalForOneAndTwoThreadsWithImplicitRegularisedK) {
+  expect_bitwise_identical_for_one_and_two_threads(true);
 }
 
 }  // namespace

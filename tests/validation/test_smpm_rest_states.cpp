@@ -25,9 +25,11 @@ TEST(SmpmRestStates, StayExactlyAtRestForEveryKMode) {
   const RestCase cases[] = {
       {"a", 0, true, 0.05}, {"b", 20, true, 0.05}, {"c", 0, false, 0.01}, {"d", 20, false, 0.005}};
   for (const RestCase& rc : cases) {
-    for (EarthPressureMode mode : {EarthPressureMode::constant, EarthPressureMode::active_passive,
-                                   EarthPressureMode::regularised}) {
-      SCOPED_TRACE(testing::Message() << "case " << rc.name << " mode " << int(mode));
+    // Mode 3: the regularised k treated implicitly, at the flume's eps_div = 0.086 1/s.
+    for (int variant : {0, 1, 2, 3}) {
+      const EarthPressureMode mode =
+          variant == 3 ? EarthPressureMode::regularised : EarthPressureMode(variant);
+      SCOPED_TRACE(testing::Message() << "case " << rc.name << " mode " << variant);
       shallow::Config c =
           smpm_config(terrain::inclined_plane(rad(rc.slope_deg)), -0.5, 0.5, -0.5, 0.5, 8, 4, 4);
       c.internal_friction = rad(40);
@@ -36,7 +38,8 @@ TEST(SmpmRestStates, StayExactlyAtRestForEveryKMode) {
       c.earth_pressure.mode = mode;
       // eps_div = 2 1/s: the regularised k's viscous time-step limit (at div = 0 everywhere)
       // would otherwise take ~1e5 steps for this 1 s run; the state is the same for any eps.
-      c.earth_pressure.divergence_scale = 2.0;
+      c.earth_pressure.divergence_scale = variant == 3 ? 0.086 : 2.0;
+      c.earth_pressure.implicit = variant == 3;
       const double sigma = 0.1;
       set_depth(c, [&](double x, double y) {
         return rc.flat ? rc.h0 : rc.h0 * std::exp(-(x * x + y * y) / (2 * sigma * sigma));
@@ -55,7 +58,7 @@ TEST(SmpmRestStates, StayExactlyAtRestForEveryKMode) {
       std::printf(
           "SMPM rest %s mode %d: %ld steps, max |m| %.1e, max |h - h0| %.2e m, "
           "max_speed %.1e\n",
-          rc.name, int(mode), s.step_count(), max_m, dh, diagnostic(s, "max_speed"));
+          rc.name, variant, s.step_count(), max_m, dh, diagnostic(s, "max_speed"));
       EXPECT_EQ(max_m, 0.0);  // section 7.4: u = 0 exactly
       EXPECT_EQ(diagnostic(s, "max_speed"), 0.0);
       EXPECT_LE(std::abs(s.volume() - v0) / v0, 1e-12);

@@ -26,6 +26,9 @@ const Config& validated(const Config& c) {
   const GridConfig& g = c.grid;
   if (g.cells_x < 1 || g.cells_y < 1) invalid("cells_x and cells_y must be >= 1");
   check_common(c, "shallow finite-volume solver");
+  if (c.earth_pressure.mode == EarthPressureMode::regularised && c.earth_pressure.implicit) {
+    invalid("earth_pressure.implicit: the finite-volume solver treats k(div) explicitly only");
+  }
   return c;
 }
 

@@ -85,6 +85,10 @@ constexpr std::array<std::pair<double, double>, 3> kRk3 = {
 constexpr double kDesingularisationDepth = 30.0;
 constexpr double kDesingularisationFraction = 3e-4;
 
+// The implicit k(div) correction's iteration cap, beyond which the step fails with a named
+// error.
+constexpr int kPressureMaxIterations = 5000;
+
 }  // namespace
 
 SpectralSolver::SpectralSolver(const Config& config)
@@ -171,6 +175,17 @@ SpectralSolver::SpectralSolver(const Config& config)
   }
   const double h_max0 = *std::max_element(state_.h.begin(), state_.h.end());
   eps_ = std::max(eps_, kDesingularisationFraction * h_max0);
+
+  if (config_.earth_pressure.mode == EarthPressureMode::regularised &&
+      config_.earth_pressure.implicit) {
+    implicit_ = std::make_unique<ImplicitPressure>(
+        OperatorGrid{&basis_, sub_x_, sub_y_, faces_x_, faces_y_, config_.boundaries, &area_});
+    for (std::vector<double>* a :
+         {&u_n_, &v_n_, &div_n_, &k_frozen_, &slope_n_, &a_, &w_x_, &w_y_, &z_x_, &z_y_}) {
+      a->assign(n, 0.0);
+    }
+    fixed_.assign(n, 0);
+  }
 }
 
 std::string SpectralSolver::summary() const {
@@ -275,7 +290,8 @@ void SpectralSolver::volume_terms(Conserved& q, int e) {
   dy_gh.noalias() = tmp.lazyProduct(d_t);
 
   // Earth pressure per node from div = (d_x(hu) - u d_x h)/h + (d_y(hv) - v d_y h)/h (section 2).
-  if (needs_divergence_) {
+  const bool frozen = freeze_k_;
+  if (needs_divergence_ && !frozen) {
     minus_first_row(h, tmp);
     dx_h.noalias() = d.lazyProduct(tmp);
     minus_first_col(h, tmp);
@@ -287,6 +303,8 @@ void SpectralSolver::volume_terms(Conserved& q, int e) {
       k(c) = EarthPressure::dry_value;  // dry nodes take k = 1 (section 2)
     } else if (constant_k_) {
       k(c) = k_const_;
+    } else if (frozen) {
+      k(c) = k_frozen_[base + c];  // k^n of the step's start (implicit k(div))
     } else {
       const double div =
           needs_divergence_
@@ -585,6 +603,7 @@ void SpectralSolver::sensor_pass() {
 
 void SpectralSolver::advance(double dt) {
   if (subcell_) sensor_pass();  // the modal sensor of q^n for every sub-step of this step
+  if (implicit_) freeze_earth_pressure();
   // q_out = a q^n + (1 - a) (q_s + c dt L(q_s)) per stage, ping-ponging between two buffers;
   // the outflow volume follows the same combinations, so mass + outflow is conserved.
   const auto run = [&](const auto& stages) {
@@ -606,6 +625,7 @@ void SpectralSolver::advance(double dt) {
   } else {
     run(kRk3);
   }
+  if (implicit_) correct_earth_pressure(dt);
   end_of_step();
   for (unsigned char& flag : negative_) {
     negative_means_ += flag;
@@ -620,6 +640,69 @@ void SpectralSolver::advance(double dt) {
   }
   time_ += dt;
   ++steps_;
+}
+
+void SpectralSolver::freeze_earth_pressure() {
+  const long n = node_count();
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < n; ++c) {
+    const double eps = desingularisation_depth(static_cast<int>(c / n2_));
+    u_n_[c] = node_velocity(state_.h[c], state_.hu[c], h_dry_, eps);
+    v_n_[c] = node_velocity(state_.h[c], state_.hv[c], h_dry_, eps);
+  }
+  central_divergence(implicit_->grid(), u_n_.data(), v_n_.data(), div_n_.data());
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < n; ++c) {
+    const double h = state_.h[c];
+    const double div = div_n_[c];
+    const double speed = std::sqrt(u_n_[c] * u_n_[c] + v_n_[c] * v_n_[c]);
+    if (!(h >= h_dry_ && h > 0)) {
+      k_frozen_[c] = EarthPressure::dry_value;  // dry nodes take k = 1 (section 2)
+      slope_n_[c] = 0.0;
+      continue;
+    }
+    // The stages take k(div^n) - k'(div^n) div^n, which lies between k_act and k_pass; the
+    // correction adds k'(div^n) div^{n+1} (implicit_pressure.hpp).
+    slope_n_[c] = -earth_pressure_.divergence_slope(div, speed);
+    k_frozen_[c] = earth_pressure_.coefficient(div, speed) + slope_n_[c] * div;
+  }
+  freeze_k_ = true;
+}
+
+void SpectralSolver::correct_earth_pressure(double dt) {
+  freeze_k_ = false;
+  const long n = node_count();
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < n; ++c) {
+    const double h = state_.h[c];
+    const double eps = desingularisation_depth(static_cast<int>(c / n2_));
+    // Near-dry nodes keep their explicit velocity: h u there is reset to h u(h) anyway.
+    fixed_[c] = !(h >= eps);
+    w_x_[c] = node_velocity(h, state_.hu[c], h_dry_, eps);
+    w_y_[c] = node_velocity(h, state_.hv[c], h_dry_, eps);
+    a_[c] = fixed_[c] ? 0.0 : 0.5 * g_z_[c] * h * h * slope_n_[c];  // A = g_z h^2 |k'| / 2
+  }
+  // h u^{n+1} - dt Grad(A Div u^{n+1}) = h u**: z = u^{n+1} - u** (implicit_pressure.hpp).
+  const CorrectionSolve solve = implicit_->solve(state_.h, a_, fixed_, w_x_.data(), w_y_.data(), dt,
+                                                 config_.earth_pressure.implicit_tolerance,
+                                                 kPressureMaxIterations, z_x_.data(), z_y_.data());
+  if (!solve.converged) {
+    throw std::runtime_error("SMPM: the implicit earth-pressure correction did not converge in " +
+                             std::to_string(kPressureMaxIterations) +
+                             " iterations (relative residual " + std::to_string(solve.residual) +
+                             ") at t = " + std::to_string(time_) + " s");
+  }
+  pressure_iterations_ = solve.iterations;
+  // The stages' friction acted on velocities without this correction: first-order splitting,
+  // whose error dominates the k(div) part's on the coarse flume's release (centroid shift at
+  // 0.1 s 15 % larger at C = 0.45 than at C = 0.05; 2 % without friction). Moving the friction
+  // after the correction instead lets the stages move mass with unbalanced velocities (rest
+  // states no longer exact; 33 m/s nodes on the coarse flume).
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < n; ++c) {
+    state_.hu[c] += state_.h[c] * z_x_[c];  // h u^{n+1} = h (u** + z)
+    state_.hv[c] += state_.h[c] * z_y_[c];
+  }
 }
 
 void SpectralSolver::filter_state() {
@@ -646,7 +729,7 @@ double SpectralSolver::stable_time_step() const {
   // the viscosity nu = g_z h |dk/d div| / 2 (see FiniteVolumeSolver::stable_time_step); its
   // explicit limit dt <= 1 / (2 nu (1/dx_min^2 + 1/dy_min^2)) is applied on the LGL spacing.
   const double k = earth_pressure_.k_max();
-  const double slope = earth_pressure_.max_divergence_slope();
+  const double slope = implicit_ ? 0.0 : earth_pressure_.max_divergence_slope();
   const int subdomains = subdomain_count();
   double rate = 0, viscous_rate = 0;
 #pragma omp parallel for schedule(static) reduction(max : rate, viscous_rate)
@@ -722,6 +805,7 @@ runtime::Diagnostics SpectralSolver::diagnostics() const {
           {"kinetic_energy", 0.5 * config_.density * sum_ke},
           {"shock_filtered", static_cast<double>(shocked_count_)},
           {"subcell_blended", static_cast<double>(blended_count_)},
+          {"pressure_iterations", static_cast<double>(pressure_iterations_)},
           {"front_x", front}};
 }
 

@@ -1,7 +1,8 @@
 // Long validation: the Denlinger & Iverson flume at the dissertation's resolution
 // (physics/depth-integrated.md sections 6, 8): SMPM N = 8 on 108 x 18 subdomains (157,464
 // nodes) to 1.5 s, slip / no-slip side walls x constant / regularised k, and a beta sweep;
-// compared with the HLLC finite-volume solver on 972 x 162 cells (the same unknowns).
+// compared with the HLLC finite-volume solver on 972 x 162 cells (the same unknowns; at k = 1
+// for the regularised variants, whose k(div) SMPM treats implicitly and HLLC only explicitly).
 // Prints the centroid trajectory, the front and the width-averaged depth profiles at
 // t = 0.10, 0.32, 0.53, 0.93, 1.50 s. Label `long`. DEBRIS_FLUME_END_TIME=<s> shortens the
 // runs (a smoke test of the set-up).
@@ -57,6 +58,7 @@ shallow::Config flume(const Variant& v) {
   c.smpm.shock_filter.enabled = shock && std::string(shock) == "1";
   c.earth_pressure.mode = v.mode;
   c.earth_pressure.divergence_scale = 0.086;  // section 6: 0.01 U_ref / L_ref
+  c.earth_pressure.implicit = true;           // SMPM only; the HLLC runs keep k = 1 (below)
   c.beta = v.beta;
   return c;
 }
@@ -117,6 +119,14 @@ void print_profiles(const std::vector<double>& a, const std::vector<double>& b) 
 void run_variant(const Variant& v) {
   const shallow::Config config = flume(v);
   shallow::smpm::SpectralSolver s(config);
+  // HLLC treats the regularised k explicitly only: its k(div) viscosity limits dt to ~2e-7 s
+  // on 972 x 162 cells (7e6 steps to 1.5 s). The regularised SMPM runs are therefore compared
+  // with the HLLC run of the same walls at constant k = 1.
+  shallow::Config fv_config = config;
+  if (v.mode == EarthPressureMode::regularised) {
+    fv_config.earth_pressure.mode = EarthPressureMode::constant;
+    fv_config.earth_pressure.implicit = false;
+  }
   const double t_end = end_time();
   const double dt0 = s.stable_time_step();
   std::printf("flume %s: %s, first dt %.3e s (~%.0f steps to %.2f s)\n", v.label.c_str(),
@@ -126,7 +136,8 @@ void run_variant(const Variant& v) {
     // 1.5 s) makes the run infeasible; see the report.
     GTEST_SKIP() << "first dt " << dt0 << " s: more than 1e5 steps (viscous limit of k(div))";
   }
-  shallow::fv::FiniteVolumeSolver fv(config);
+  shallow::fv::FiniteVolumeSolver fv(fv_config);
+  long pressure_iterations = 0;
   const double v0 = s.volume(), fv0 = fv.volume();
   const double speed_bound = release_speed_bound(s, s.earth_pressure().k_max());
   double worst = 0, min_h = 0, max_speed = 0, min_dt = dt0;
@@ -146,6 +157,7 @@ void run_variant(const Variant& v) {
       previous_time = s.time();
       shocked_steps += s.shock_filtered_count() > 0;
       blended_steps += s.subcell_blended_count() > 0;
+      pressure_iterations += s.pressure_iterations();
     });
     run_sim_to(fv, t);
     print_state("SMPM", s);
@@ -158,6 +170,10 @@ void run_variant(const Variant& v) {
       "  SMPM max speed %.3f m/s (release bound %.3f), dt min %.3e s (first %.3e), steps with "
       "the shock filter firing %ld of %ld, with subcell blending %ld\n",
       max_speed, speed_bound, min_dt, dt0, shocked_steps, s.step_count(), blended_steps);
+  if (s.implicit_earth_pressure()) {
+    std::printf("  SMPM implicit k(div): %.1f conjugate-gradient iterations per step\n",
+                static_cast<double>(pressure_iterations) / static_cast<double>(s.step_count()));
+  }
   ASSERT_TRUE(s.state_is_finite());
   EXPECT_GE(min_h, 0.0);
   EXPECT_LE(worst, 1e-12);

@@ -14,6 +14,7 @@
 #include "debris/runtime/simulation.hpp"
 #include "debris/shallow/config.hpp"
 #include "debris/shallow/earth_pressure.hpp"
+#include "debris/shallow/smpm/implicit_pressure.hpp"
 #include "debris/shallow/smpm/lgl.hpp"
 #include "debris/shallow/smpm/penalty.hpp"
 #include "debris/shallow/smpm/shock_filter.hpp"
@@ -75,6 +76,10 @@ class SpectralSolver final : public runtime::Simulation {
   long shock_filtered_count() const { return shocked_count_; }
   // Subdomains the subcell blending touched (alpha > 0 in some sub-step) in the last step.
   long subcell_blended_count() const { return blended_count_; }
+  // Whether the regularised k(div) is treated linearly implicitly (implicit_pressure.hpp), and
+  // the conjugate-gradient iterations of the last step's correction.
+  bool implicit_earth_pressure() const { return implicit_ != nullptr; }
+  int pressure_iterations() const { return pressure_iterations_; }
 
   // Benchmark and test hooks on the current state, each allocation-free: one evaluation of
   // L(q) (velocities, div, k, volume terms, sources, face penalties; the result in rate_*();
@@ -139,6 +144,10 @@ class SpectralSolver final : public runtime::Simulation {
   void dry_threshold(Conserved& q, int e);
   double euler_substep(Conserved& from, Conserved& to, Stage stage, double dt);
   void end_of_step();
+  // Implicit k(div): u^n, Div u^n and the frozen k^n of the step's start; after the stages the
+  // velocity correction of implicit_pressure.hpp.
+  void freeze_earth_pressure();
+  void correct_earth_pressure(double dt);
   double sum_outflow_rates() const;
   // Sum over subdomains (in order, each subdomain's nodes in order) of term(node).
   template <typename Term>
@@ -163,16 +172,23 @@ class SpectralSolver final : public runtime::Simulation {
 
   // State and work arrays (sized once; advance() allocates nothing).
   Conserved state_, stage_a_, stage_b_, rate_, scratch_;
-  std::vector<double> u_, v_, k_;              // of the sub-step's starting state
-  std::vector<double> outflow_rate_;           // per subdomain, of the last L(q)
-  std::vector<unsigned char> negative_;        // per subdomain: limiter met a negative mean
-  std::vector<unsigned char> shocked_;         // per subdomain: the shock filter fired this step
-  std::unique_ptr<ShockFilter> shock_filter_;  // null when off
-  std::unique_ptr<SubcellIndicator> subcell_;  // null when off
-  std::vector<double> sensor_;                 // per subdomain: the modal sensor of q^n
-  std::vector<double> raw_blend_, blend_;      // per subdomain: alpha before / after smoothing
-  std::vector<Flux> face_flux_;                // per subdomain, face, node: F*_n (subcell only)
-  std::vector<unsigned char> blended_;         // per subdomain: alpha > 0 in this step
+  std::vector<double> u_, v_, k_;               // of the sub-step's starting state
+  std::vector<double> outflow_rate_;            // per subdomain, of the last L(q)
+  std::vector<unsigned char> negative_;         // per subdomain: limiter met a negative mean
+  std::vector<unsigned char> shocked_;          // per subdomain: the shock filter fired this step
+  std::unique_ptr<ShockFilter> shock_filter_;   // null when off
+  std::unique_ptr<SubcellIndicator> subcell_;   // null when off
+  std::vector<double> sensor_;                  // per subdomain: the modal sensor of q^n
+  std::vector<double> raw_blend_, blend_;       // per subdomain: alpha before / after smoothing
+  std::vector<Flux> face_flux_;                 // per subdomain, face, node: F*_n (subcell only)
+  std::vector<unsigned char> blended_;          // per subdomain: alpha > 0 in this step
+  std::unique_ptr<ImplicitPressure> implicit_;  // null unless k(div) is implicit
+  bool freeze_k_ = false;                       // the stages take k from k_frozen_
+  // Per node, implicit k(div) only: u^n, v^n, Div u^n, k^n, |dk/d div|(div^n), A, the fixed
+  // (near-dry) nodes, w = u** - u^n and the correction z.
+  std::vector<double> u_n_, v_n_, div_n_, k_frozen_, slope_n_, a_, w_x_, w_y_, z_x_, z_y_;
+  std::vector<unsigned char> fixed_;
+  int pressure_iterations_ = 0;
 
   double time_ = 0;
   long steps_ = 0;

@@ -1,0 +1,91 @@
+#pragma once
+// Linearly implicit treatment of the regularised earth pressure k(div) in SMPM.
+//
+// Linearised about div^n, k(div) = k(div^n) + k'(div^n) (div - div^n), and the pressure
+// 1/2 k g_z h^2 puts into the momentum equations the grad-div term grad(A div),
+// A = 1/2 g_z h^2 |k'(div^n)|: a diffusion of the velocity with coefficient g_z h |k'| / 2
+// (3.6 m^2/s on the flume), whose explicit limit on the LGL spacing is ~2e-8 s. So the step
+// runs its explicit stages with k^n - k'^n div^n (between k_act and k_pass) and then solves,
+// for the velocity correction z at the nodes (linearly implicit Euler in the k' part; derived):
+//
+//   h z - dt Grad(A Div z) = dt Grad(A Div u**),   u^{n+1} = u** + z,
+//
+// i.e. h u^{n+1} - dt Grad(A Div u^{n+1}) = h u**. Its amplification is 1/(1 + c), c >= 0,
+// for every mode: unconditionally stable. The stages must not carry k'^n div^n themselves:
+// the velocity they would drive (dt |k'| g h / dx^2 ~ 1e3 times the rest) reaches the mass
+// fluxes of the stages, which no velocity correction undoes (measured: a 1 mm/s mode grew
+// into 0.2 m/s noise).
+// Div and Grad are the collocation derivatives with central interface values (the
+// DG-equivalent penalty's average; Bassi & Rebay 1997), so that Grad is exactly minus the
+// adjoint of Div in the GLL quadrature inner product (summation by parts of the LGL
+// derivative) and the system is symmetric positive definite: conjugate gradients, Jacobi
+// preconditioned, summed in a fixed order (results independent of the thread count). Grad is
+// also the linearisation in k of the explicit pressure gradient (strong form + penalty with
+// the averaged flux), so the explicit remainder carries none of the stiffness; k^n itself is
+// evaluated from Div u^n.
+// Boundaries: at walls the face's normal velocity is 0 in Div (the reflected ghost's average)
+// and the own pressure in Grad; at an open outflow the own velocity in Div and a zero pressure
+// perturbation in Grad. Both pairs keep Grad = -Div^*.
+#include <vector>
+
+#include "debris/shallow/config.hpp"
+#include "debris/shallow/smpm/lgl.hpp"
+
+namespace debris::shallow::smpm {
+
+// The subdomain grid the operators act on: Sub_x x Sub_y subdomains of (N+1)^2 nodes, value
+// index ((e (N+1)) + j) (N+1) + i as in SpectralSolver.
+struct OperatorGrid {
+  const LglBasis* basis;
+  int sub_x, sub_y;
+  std::vector<double> faces_x, faces_y;  // Sub_x + 1 and Sub_y + 1 interface coordinates
+  Boundaries boundaries;
+  const std::vector<double>* area;  // GLL quadrature area of every node
+};
+
+// div = Div(u_x, u_y) at every node.
+void central_divergence(const OperatorGrid& grid, const double* u_x, const double* u_y,
+                        double* div);
+// (g_x, g_y) = Grad(p) at every node.
+void central_gradient(const OperatorGrid& grid, const double* p, double* g_x, double* g_y);
+
+// Outcome of one correction solve.
+struct CorrectionSolve {
+  int iterations = 0;
+  double residual = 0;  // final preconditioned residual norm relative to the initial one
+  bool converged = true;
+};
+
+class ImplicitPressure {
+ public:
+  explicit ImplicitPressure(OperatorGrid grid);
+
+  // Solves h z - dt Grad(A Div z) = dt Grad(A Div w) for z (w = u**), with z = 0 (and A = 0) at the
+  // nodes where fixed[n] != 0 (near-dry nodes, whose velocities stay explicit); A >= 0 per
+  // node. Writes z into z_x, z_y (node arrays). Stops at a preconditioned residual of
+  // `tolerance` relative to the right-hand side's, or after max_iterations.
+  CorrectionSolve solve(const std::vector<double>& h, const std::vector<double>& a,
+                        const std::vector<unsigned char>& fixed, const double* w_x,
+                        const double* w_y, double dt, double tolerance, int max_iterations,
+                        double* z_x, double* z_y);
+
+  const OperatorGrid& grid() const { return grid_; }
+
+ private:
+  // q = M (h p - dt Grad(A Div p)), 0 at fixed nodes (M the quadrature areas).
+  void apply(const std::vector<double>& h, const std::vector<double>& a,
+             const std::vector<unsigned char>& fixed, double dt, const double* p_x,
+             const double* p_y, double* q_x, double* q_y);
+  // diag of that operator, from every Div coefficient a node's velocity has (own subdomain and
+  // the coincident node across an interface).
+  void diagonal(const std::vector<double>& h, const std::vector<double>& a,
+                const std::vector<unsigned char>& fixed, double dt);
+  // sum_n (x_x y_x + x_y y_y), in subdomain order.
+  double dot(const double* x_x, const double* x_y, const double* y_x, const double* y_y);
+
+  OperatorGrid grid_;
+  std::vector<double> div_, r_x_, r_y_, p_x_, p_y_, q_x_, q_y_, s_x_, s_y_, diag_x_, diag_y_;
+  std::vector<double> partial_;
+};
+
+}  // namespace debris::shallow::smpm

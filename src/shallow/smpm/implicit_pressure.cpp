@@ -1,0 +1,316 @@
+// Linearly implicit regularised earth pressure for SMPM (see implicit_pressure.hpp).
+#include "debris/shallow/smpm/implicit_pressure.hpp"
+
+#include <cmath>
+#include <utility>
+
+#include "debris/shallow/smpm/block.hpp"
+
+namespace debris::shallow::smpm {
+namespace {
+
+bool is_wall(BoundaryType type) { return type != BoundaryType::outflow; }
+
+// The subdomain's place in the grid: its index scale factors 2/L and its four neighbours
+// (-1 at the domain boundary: west, east, south, north).
+struct Subdomain {
+  int n1;
+  long base;
+  double sx, sy, lift_x, lift_y;  // 2/L and the face lifting 2/(L w_0) (section 4.2)
+  int west, east, south, north;
+};
+
+Subdomain subdomain(const OperatorGrid& g, int e) {
+  const int n1 = g.basis->order + 1;
+  const int ex = e % g.sub_x, ey = e / g.sub_x;
+  const double sx = 2.0 / (g.faces_x[ex + 1] - g.faces_x[ex]);
+  const double sy = 2.0 / (g.faces_y[ey + 1] - g.faces_y[ey]);
+  const double w0 = g.basis->weights[0];
+  return {n1,
+          static_cast<long>(e) * n1 * n1,
+          sx,
+          sy,
+          sx / w0,
+          sy / w0,
+          ex > 0 ? e - 1 : -1,
+          ex < g.sub_x - 1 ? e + 1 : -1,
+          ey > 0 ? e - g.sub_x : -1,
+          ey < g.sub_y - 1 ? e + g.sub_x : -1};
+}
+
+// Div with central interface values: the collocation derivative plus, at a face node,
+// (u* - u) . n / (w_0 L/2) (the weak form's face term at GLL quadrature), u* the average of
+// both sides, 0 normal to a wall, the own value at an outflow.
+template <int N1>
+void divergence_block(const OperatorGrid& g, int e, const double* u_x, const double* u_y,
+                      double* div) {
+  using B = Block<N1>;
+  const Subdomain s = subdomain(g, e);
+  const int n = s.n1, last = n - 1;
+  const typename B::ConstMap d(g.basis->differentiation.data(), n, n);
+  const typename B::ConstMap ux(u_x + s.base, n, n), uy(u_y + s.base, n, n);
+  typename B::Map out(div + s.base, n, n);
+  // ((D (x) I) U)_ij = sum_m D_im U_mj, ((I (x) D) V)_ij = sum_m D_jm V_im (section 4.1).
+  out.noalias() = s.sx * d.lazyProduct(ux);
+  out.noalias() += s.sy * uy.lazyProduct(d.transpose());
+  const long nn = static_cast<long>(n) * n;
+  const Boundaries& bc = g.boundaries;
+  for (int t = 0; t < n; ++t) {
+    // West face (i = 0, n_x = -1) and east face (i = N, n_x = +1).
+    if (s.west >= 0) {
+      out(0, t) -= s.lift_x * 0.5 * (u_x[s.west * nn + t * n + last] - ux(0, t));
+    } else if (is_wall(bc.x_min)) {
+      out(0, t) += s.lift_x * ux(0, t);
+    }
+    if (s.east >= 0) {
+      out(last, t) += s.lift_x * 0.5 * (u_x[s.east * nn + t * n] - ux(last, t));
+    } else if (is_wall(bc.x_max)) {
+      out(last, t) -= s.lift_x * ux(last, t);
+    }
+    // South face (j = 0, n_y = -1) and north face (j = N, n_y = +1).
+    if (s.south >= 0) {
+      out(t, 0) -= s.lift_y * 0.5 * (u_y[s.south * nn + last * n + t] - uy(t, 0));
+    } else if (is_wall(bc.y_min)) {
+      out(t, 0) += s.lift_y * uy(t, 0);
+    }
+    if (s.north >= 0) {
+      out(t, last) += s.lift_y * 0.5 * (u_y[s.north * nn + t] - uy(t, last));
+    } else if (is_wall(bc.y_max)) {
+      out(t, last) -= s.lift_y * uy(t, last);
+    }
+  }
+}
+
+// Grad with central interface values: p* the average of both sides, the own value at a wall,
+// 0 at an outflow (so that Grad = -Div^* in the quadrature inner product).
+template <int N1>
+void gradient_block(const OperatorGrid& g, int e, const double* p, double* g_x, double* g_y) {
+  using B = Block<N1>;
+  const Subdomain s = subdomain(g, e);
+  const int n = s.n1, last = n - 1;
+  const typename B::ConstMap d(g.basis->differentiation.data(), n, n);
+  const typename B::ConstMap q(p + s.base, n, n);
+  typename B::Map gx(g_x + s.base, n, n), gy(g_y + s.base, n, n);
+  gx.noalias() = s.sx * d.lazyProduct(q);
+  gy.noalias() = s.sy * q.lazyProduct(d.transpose());
+  const long nn = static_cast<long>(n) * n;
+  const Boundaries& bc = g.boundaries;
+  for (int t = 0; t < n; ++t) {
+    if (s.west >= 0) {
+      gx(0, t) -= s.lift_x * 0.5 * (p[s.west * nn + t * n + last] - q(0, t));
+    } else if (!is_wall(bc.x_min)) {
+      gx(0, t) += s.lift_x * q(0, t);
+    }
+    if (s.east >= 0) {
+      gx(last, t) += s.lift_x * 0.5 * (p[s.east * nn + t * n] - q(last, t));
+    } else if (!is_wall(bc.x_max)) {
+      gx(last, t) -= s.lift_x * q(last, t);
+    }
+    if (s.south >= 0) {
+      gy(t, 0) -= s.lift_y * 0.5 * (p[s.south * nn + last * n + t] - q(t, 0));
+    } else if (!is_wall(bc.y_min)) {
+      gy(t, 0) += s.lift_y * q(t, 0);
+    }
+    if (s.north >= 0) {
+      gy(t, last) += s.lift_y * 0.5 * (p[s.north * nn + t] - q(t, last));
+    } else if (!is_wall(bc.y_max)) {
+      gy(t, last) -= s.lift_y * q(t, last);
+    }
+  }
+}
+
+int subdomain_count(const OperatorGrid& g) { return g.sub_x * g.sub_y; }
+
+template <typename Kernel>
+void for_each_subdomain(const OperatorGrid& g, Kernel kernel) {
+  const int count = subdomain_count(g);
+#pragma omp parallel for schedule(static)
+  for (int e = 0; e < count; ++e) kernel(e);
+}
+
+}  // namespace
+
+void central_divergence(const OperatorGrid& grid, const double* u_x, const double* u_y,
+                        double* div) {
+  if (grid.basis->order == 8) {
+    for_each_subdomain(grid, [&](int e) { divergence_block<9>(grid, e, u_x, u_y, div); });
+  } else {
+    for_each_subdomain(grid,
+                       [&](int e) { divergence_block<Eigen::Dynamic>(grid, e, u_x, u_y, div); });
+  }
+}
+
+void central_gradient(const OperatorGrid& grid, const double* p, double* g_x, double* g_y) {
+  if (grid.basis->order == 8) {
+    for_each_subdomain(grid, [&](int e) { gradient_block<9>(grid, e, p, g_x, g_y); });
+  } else {
+    for_each_subdomain(grid, [&](int e) { gradient_block<Eigen::Dynamic>(grid, e, p, g_x, g_y); });
+  }
+}
+
+ImplicitPressure::ImplicitPressure(OperatorGrid grid) : grid_(std::move(grid)) {
+  const std::size_t n = grid_.area->size();
+  for (std::vector<double>* v :
+       {&div_, &r_x_, &r_y_, &p_x_, &p_y_, &q_x_, &q_y_, &s_x_, &s_y_, &diag_x_, &diag_y_}) {
+    v->assign(n, 0.0);
+  }
+  partial_.assign(static_cast<std::size_t>(subdomain_count(grid_)), 0.0);
+}
+
+void ImplicitPressure::apply(const std::vector<double>& h, const std::vector<double>& a,
+                             const std::vector<unsigned char>& fixed, double dt, const double* p_x,
+                             const double* p_y, double* q_x, double* q_y) {
+  central_divergence(grid_, p_x, p_y, div_.data());
+  const long n = static_cast<long>(h.size());
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < n; ++c) div_[c] *= a[c];
+  central_gradient(grid_, div_.data(), q_x, q_y);
+  const std::vector<double>& area = *grid_.area;
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < n; ++c) {
+    if (fixed[c]) {
+      q_x[c] = q_y[c] = 0.0;
+      continue;
+    }
+    q_x[c] = area[c] * (h[c] * p_x[c] - dt * q_x[c]);
+    q_y[c] = area[c] * (h[c] * p_y[c] - dt * q_y[c]);
+  }
+}
+
+void ImplicitPressure::diagonal(const std::vector<double>& h, const std::vector<double>& a,
+                                const std::vector<unsigned char>& fixed, double dt) {
+  const OperatorGrid& g = grid_;
+  const std::vector<double>& area = *g.area;
+  const Eigen::MatrixXd& d = g.basis->differentiation;
+  const Boundaries& bc = g.boundaries;
+  for_each_subdomain(g, [&](int e) {
+    const Subdomain s = subdomain(g, e);
+    const int n = s.n1, last = n - 1;
+    const long nn = static_cast<long>(n) * n;
+    // Div coefficient of the own velocity at a face node: the own side's share of the average
+    // (or all of it at a wall), and the coincident node's share across an interface.
+    const auto own_lift = [&](int neighbour, BoundaryType type, double lift, double sign) {
+      if (neighbour >= 0) return -sign * 0.5 * lift;
+      return is_wall(type) ? -sign * lift : 0.0;
+    };
+    // That lift at node k of a line: the low face (sign -1) at k = 0, the high one at k = N.
+    const auto end_lift = [&](int k, int low, int high, BoundaryType low_type,
+                              BoundaryType high_type, double lift) {
+      return k == 0      ? own_lift(low, low_type, lift, -1.0)
+             : k == last ? own_lift(high, high_type, lift, 1.0)
+                         : 0.0;
+    };
+    // sum_m M A (scale D_mk + lift [m = k])^2 over the nodes node(m) of the line through k.
+    const auto line_sum = [&](int k, double scale, double lift, auto node) {
+      double sum = 0;
+      for (int m = 0; m < n; ++m) {
+        const long cm = node(m);
+        const double coefficient = scale * d(m, k) + (m == k ? lift : 0.0);
+        sum += area[cm] * a[cm] * coefficient * coefficient;
+      }
+      return sum;
+    };
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n; ++i) {
+        const long c = s.base + j * n + i;
+        if (fixed[c]) {
+          diag_x_[c] = diag_y_[c] = 1.0;
+          continue;
+        }
+        // x component at (i, j): Div rows (m, j) of this subdomain, D_mi sx + the lift at m = i;
+        // y component: rows (i, m), D_mj sy + the lift at m = j.
+        double sum_x = line_sum(i, s.sx, end_lift(i, s.west, s.east, bc.x_min, bc.x_max, s.lift_x),
+                                [&](int m) { return s.base + j * n + m; });
+        double sum_y =
+            line_sum(j, s.sy, end_lift(j, s.south, s.north, bc.y_min, bc.y_max, s.lift_y),
+                     [&](int m) { return s.base + m * n + i; });
+        // The neighbour's coincident node sees half of this velocity through the average.
+        const auto across = [&](int neighbour, long node, double lift) {
+          return neighbour >= 0 ? area[neighbour * nn + node] * a[neighbour * nn + node] *
+                                      (0.5 * lift) * (0.5 * lift)
+                                : 0.0;
+        };
+        if (i == 0) sum_x += across(s.west, j * n + last, s.lift_x);
+        if (i == last) sum_x += across(s.east, j * n, s.lift_x);
+        if (j == 0) sum_y += across(s.south, static_cast<long>(last) * n + i, s.lift_y);
+        if (j == last) sum_y += across(s.north, i, s.lift_y);
+        diag_x_[c] = area[c] * h[c] + dt * sum_x;
+        diag_y_[c] = area[c] * h[c] + dt * sum_y;
+      }
+    }
+  });
+}
+
+double ImplicitPressure::dot(const double* x_x, const double* x_y, const double* y_x,
+                             const double* y_y) {
+  const long per = static_cast<long>(grid_.basis->order + 1) * (grid_.basis->order + 1);
+  for_each_subdomain(grid_, [&](int e) {
+    double sum = 0;
+    for (long c = e * per; c < (e + 1) * per; ++c) sum += x_x[c] * y_x[c] + x_y[c] * y_y[c];
+    partial_[e] = sum;
+  });
+  double total = 0;
+  for (double p : partial_) total += p;  // in subdomain order: thread-count independent
+  return total;
+}
+
+CorrectionSolve ImplicitPressure::solve(const std::vector<double>& h, const std::vector<double>& a,
+                                        const std::vector<unsigned char>& fixed, const double* w_x,
+                                        const double* w_y, double dt, double tolerance,
+                                        int max_iterations, double* z_x, double* z_y) {
+  const long n = static_cast<long>(h.size());
+  const std::vector<double>& area = *grid_.area;
+  // r = M dt Grad(A Div w), the right-hand side with z_0 = 0.
+  central_divergence(grid_, w_x, w_y, div_.data());
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < n; ++c) div_[c] *= a[c];
+  central_gradient(grid_, div_.data(), r_x_.data(), r_y_.data());
+  diagonal(h, a, fixed, dt);
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < n; ++c) {
+    const double scale = fixed[c] ? 0.0 : area[c] * dt;
+    r_x_[c] *= scale;
+    r_y_[c] *= scale;
+    z_x[c] = z_y[c] = 0.0;
+    s_x_[c] = r_x_[c] / diag_x_[c];
+    s_y_[c] = r_y_[c] / diag_y_[c];
+    p_x_[c] = s_x_[c];
+    p_y_[c] = s_y_[c];
+  }
+  CorrectionSolve out;
+  double rs = dot(r_x_.data(), r_y_.data(), s_x_.data(), s_y_.data());
+  const double rs0 = rs;
+  if (!(rs0 > 0)) return out;  // nothing to correct
+  // Preconditioned conjugate gradients (Hestenes & Stiefel 1952; Saad 2003, algorithm 9.1).
+  out.converged = false;
+  for (out.iterations = 1; out.iterations <= max_iterations; ++out.iterations) {
+    apply(h, a, fixed, dt, p_x_.data(), p_y_.data(), q_x_.data(), q_y_.data());
+    const double alpha = rs / dot(p_x_.data(), p_y_.data(), q_x_.data(), q_y_.data());
+#pragma omp parallel for schedule(static)
+    for (long c = 0; c < n; ++c) {
+      z_x[c] += alpha * p_x_[c];
+      z_y[c] += alpha * p_y_[c];
+      r_x_[c] -= alpha * q_x_[c];
+      r_y_[c] -= alpha * q_y_[c];
+      s_x_[c] = r_x_[c] / diag_x_[c];
+      s_y_[c] = r_y_[c] / diag_y_[c];
+    }
+    const double rs_next = dot(r_x_.data(), r_y_.data(), s_x_.data(), s_y_.data());
+    out.residual = std::sqrt(rs_next / rs0);
+    if (out.residual <= tolerance) {
+      out.converged = true;
+      break;
+    }
+    const double beta = rs_next / rs;
+    rs = rs_next;
+#pragma omp parallel for schedule(static)
+    for (long c = 0; c < n; ++c) {
+      p_x_[c] = s_x_[c] + beta * p_x_[c];
+      p_y_[c] = s_y_[c] + beta * p_y_[c];
+    }
+  }
+  if (!out.converged) out.iterations = max_iterations;
+  return out;
+}
+
+}  // namespace debris::shallow::smpm

@@ -1,0 +1,95 @@
+// The regularised earth pressure treated linearly implicitly in SMPM (implicit_pressure.hpp),
+// against the linear theory of a small velocity mode in a closed box (derived): about a layer
+// h0 at rest on a horizontal frictionless bed, k = k_mid + k' div gives
+//   dE/dt = -h0 kappa U,   dU/dt = k_mid g kappa E - D kappa^2 U,   D = g h0 |k'| / 2
+// for u = U(t) sin(kappa x), eta = E(t) cos(kappa x): a damped oscillator, U(0) = U0, E(0) = 0,
+//   U(t) = U0 e^{-gamma t} (cos(w t) - gamma/w sin(w t)),  gamma = D kappa^2 / 2,
+//   w = sqrt(k_mid g h0 kappa^2 - gamma^2).
+// The step is 14 and 28 times the explicit limit of the k(div) viscosity; the implicit scheme
+// converges to the theory at first order in dt.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "debris/shallow/earth_pressure.hpp"
+#include "smpm_helpers.hpp"
+
+namespace {
+using namespace debris;
+using namespace debris::test;
+
+constexpr double kH0 = 0.05, kU0 = 1e-3, kLength = 1.0, kEnd = 0.6;
+
+shallow::Config box(double cfl) {
+  shallow::Config c = smpm_config(terrain::inclined_plane(0.0), 0.0, kLength, 0.0, 0.125, 8, 8, 1);
+  c.internal_friction = rad(40);
+  c.bed_friction = 0.0;
+  c.dry_depth = 1e-5 * kH0;
+  c.cfl = cfl;
+  c.earth_pressure.mode = shallow::EarthPressureMode::regularised;
+  c.earth_pressure.divergence_scale = 1.0;  // |div| <= pi U0 = 3e-3 1/s: k linear in div
+  c.earth_pressure.implicit = true;
+  c.earth_pressure.implicit_tolerance = 1e-8;
+  set_depth(c, [](double, double) { return kH0; });
+  return c;
+}
+
+// U(t) = (2/L) int u sin(kappa x) dx / W by GLL quadrature.
+double mode_amplitude(const shallow::smpm::SpectralSolver& s) {
+  const double kappa = M_PI / kLength;
+  double sum = 0;
+  for (long n = 0; n < s.node_count(); ++n) {
+    sum += s.node_area()[n] * s.momentum_x()[n] / s.depth()[n] * std::sin(kappa * s.node_x()[n]);
+  }
+  return 2.0 / kLength * sum / 0.125;
+}
+
+struct ModeRun {
+  double worst, dt, explicit_limit;
+  long steps;
+};
+
+ModeRun run(double cfl) {
+  const shallow::Config c = box(cfl);
+  shallow::smpm::SpectralSolver s(c);
+  const double kappa = M_PI / kLength;
+  std::vector<double> h = s.depth(), hu(h.size()), hv(h.size(), 0.0);
+  for (std::size_t n = 0; n < h.size(); ++n) hu[n] = kH0 * kU0 * std::sin(kappa * s.node_x()[n]);
+  s.set_state(h, hu, hv);
+  const shallow::EarthPressure& k = s.earth_pressure();
+  const double d = 0.5 * c.gravity * kH0 * k.max_divergence_slope();  // D = g h0 |k'(0)| / 2
+  const double gamma = 0.5 * d * kappa * kappa;
+  const double w = std::sqrt(k.mid() * c.gravity * kH0 * kappa * kappa - gamma * gamma);
+  // The explicit limit dt <= dx_min^2 / (2 D) (shallow/time_step.hpp, one direction).
+  const double dx_min = s.basis().min_spacing() * 0.5 * kLength / 8;
+  ModeRun r{0, s.stable_time_step(), dx_min * dx_min / (2 * d), 0};
+  run_sim_to(s, kEnd, [&] {
+    const double t = s.time();
+    const double exact =
+        kU0 * std::exp(-gamma * t) * (std::cos(w * t) - gamma / w * std::sin(w * t));
+    r.worst = std::max(r.worst, std::abs(mode_amplitude(s) - exact) / kU0);
+  });
+  r.steps = s.step_count();
+  std::printf(
+      "implicit k(div) mode, C = %.3f: dt %.3e s (explicit limit %.3e s), %ld steps, "
+      "gamma %.3f 1/s, w %.3f rad/s, max |U - U_exact| / U0 = %.3e\n",
+      cfl, r.dt, r.explicit_limit, r.steps, gamma, w, r.worst);
+  return r;
+}
+
+TEST(SmpmImplicitPressure, DampedModeFollowsTheLinearTheoryFarBeyondTheExplicitLimit) {
+  const ModeRun coarse = run(0.5);
+  const ModeRun fine = run(0.25);
+  EXPECT_GT(coarse.dt, 25 * coarse.explicit_limit);  // 28.5
+  EXPECT_GT(fine.dt, 12 * fine.explicit_limit);      // 14.3
+  // Measured 8.9e-4 and 4.4e-4: first order in dt (ratio 2 for dt / 2). With the stages
+  // carrying the stiff part explicitly (increment form) the mode drowned in 0.2 m/s noise;
+  // without the correction the damping is that of k = k_mid (error 0.5).
+  EXPECT_LT(coarse.worst, 2e-3);
+  EXPECT_LT(fine.worst, 1e-3);
+  EXPECT_GT(coarse.worst / fine.worst, 1.7);
+}
+
+}  // namespace
