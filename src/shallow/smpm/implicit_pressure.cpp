@@ -157,14 +157,20 @@ ImplicitPressure::ImplicitPressure(OperatorGrid grid) : grid_(std::move(grid)) {
   partial_.assign(static_cast<std::size_t>(subdomain_count(grid_)), 0.0);
 }
 
+void ImplicitPressure::grad_a_div(const std::vector<double>& a, const double* u_x,
+                                  const double* u_y, double* g_x, double* g_y) {
+  central_divergence(grid_, u_x, u_y, div_.data());
+  const long n = static_cast<long>(a.size());
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < n; ++c) div_[c] *= a[c];
+  central_gradient(grid_, div_.data(), g_x, g_y);
+}
+
 void ImplicitPressure::apply(const std::vector<double>& h, const std::vector<double>& a,
                              const std::vector<unsigned char>& fixed, double dt, const double* p_x,
                              const double* p_y, double* q_x, double* q_y) {
-  central_divergence(grid_, p_x, p_y, div_.data());
+  grad_a_div(a, p_x, p_y, q_x, q_y);
   const long n = static_cast<long>(h.size());
-#pragma omp parallel for schedule(static)
-  for (long c = 0; c < n; ++c) div_[c] *= a[c];
-  central_gradient(grid_, div_.data(), q_x, q_y);
   const std::vector<double>& area = *grid_.area;
 #pragma omp parallel for schedule(static)
   for (long c = 0; c < n; ++c) {
@@ -261,10 +267,7 @@ CorrectionSolve ImplicitPressure::solve(const std::vector<double>& h, const std:
   const long n = static_cast<long>(h.size());
   const std::vector<double>& area = *grid_.area;
   // r = M dt Grad(A Div w), the right-hand side with z_0 = 0.
-  central_divergence(grid_, w_x, w_y, div_.data());
-#pragma omp parallel for schedule(static)
-  for (long c = 0; c < n; ++c) div_[c] *= a[c];
-  central_gradient(grid_, div_.data(), r_x_.data(), r_y_.data());
+  grad_a_div(a, w_x, w_y, r_x_.data(), r_y_.data());
   diagonal(h, a, fixed, dt);
 #pragma omp parallel for schedule(static)
   for (long c = 0; c < n; ++c) {

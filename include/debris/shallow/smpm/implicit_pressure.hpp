@@ -72,6 +72,9 @@ class ImplicitPressure {
   const OperatorGrid& grid() const { return grid_; }
 
  private:
+  // (g_x, g_y) = Grad(A Div u).
+  void grad_a_div(const std::vector<double>& a, const double* u_x, const double* u_y, double* g_x,
+                  double* g_y);
   // q = M (h p - dt Grad(A Div p)), 0 at fixed nodes (M the quadrature areas).
   void apply(const std::vector<double>& h, const std::vector<double>& a,
              const std::vector<unsigned char>& fixed, double dt, const double* p_x,
