@@ -71,6 +71,13 @@ endif()
 file(GLOB DEBRIS_SPH_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/sph/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/src/dem/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/coupling/*.cpp)
 set_source_files_properties(${DEBRIS_SPH_SRCS} PROPERTIES COMPILE_OPTIONS "${DEBRIS_HOT_FLAGS}")
+# The depth-integrated solvers (SMPM and finite volume alike, so that their cost comparison is
+# fair): -O3, which unrolls the SMPM's 9 x 9 derivative products, but not -march=native: Eigen
+# matrices of their classes are also freed by inline destructors in files built without it,
+# and with AVX Eigen allocates them differently (measured: heap corruption in the tests).
+file(GLOB DEBRIS_SHALLOW_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/shallow/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/shallow/smpm/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/shallow/fv/*.cpp)
+set_source_files_properties(${DEBRIS_SHALLOW_SRCS} PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno")
 
 # --- the daemon, the client library and the CLI --------------------------------------
 file(GLOB SERVER_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*.cpp)

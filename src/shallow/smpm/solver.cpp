@@ -145,6 +145,8 @@ SpectralSolver::SpectralSolver(const Config& config)
   blended_.assign(subdomain_count(), 0);
   blend_.assign(subdomain_count(), 0.0);
   if (subcell_) face_flux_.assign(static_cast<std::size_t>(subdomain_count()) * 4 * n1_, Flux{});
+  interface_flux_.resize(static_cast<std::size_t>((sub_x_ - 1) * sub_y_ + sub_x_ * (sub_y_ - 1)) *
+                         n1_);
 
   const terrain::Surface& surface = *config_.surface;
   const double grav = config_.gravity;
@@ -347,6 +349,44 @@ void SpectralSolver::volume_pass(Conserved& q) {
   }
 }
 
+long SpectralSolver::interface_index(int e, int f) const {
+  const int ex = e % sub_x_, ey = e / sub_x_;
+  switch (f) {
+    case 0:  // west: the x-face between ex - 1 and ex
+      return static_cast<long>(ey) * (sub_x_ - 1) + ex - 1;
+    case 1:
+      return static_cast<long>(ey) * (sub_x_ - 1) + ex;
+    case 2:  // south: the y-face between ey - 1 and ey, after all x-faces
+      return static_cast<long>(sub_x_ - 1) * sub_y_ + static_cast<long>(ey - 1) * sub_x_ + ex;
+    default:
+      return static_cast<long>(sub_x_ - 1) * sub_y_ + static_cast<long>(ey) * sub_x_ + ex;
+  }
+}
+
+void SpectralSolver::interface_pass(const Conserved& q) {
+  // Every interior face once, seen from its lower subdomain (the east and north faces); the
+  // upper one takes -F*_n, which is the Rusanov flux with in and out swapped, bit for bit.
+  const int subdomains = subdomain_count();
+#pragma omp for schedule(static)
+  for (int e = 0; e < subdomains; ++e) {
+    for (int f = 1; f < 4; f += 2) {
+      const FaceInfo fi = face(e, f);
+      if (fi.neighbour < 0) continue;
+      const long own0 = face_node(e, f, 0), other0 = face_node(fi.neighbour, f ^ 1, 0);
+      const long stride = fi.axis == Axis::x ? n1_ : 1;
+      InterfaceFlux* out = &interface_flux_[static_cast<std::size_t>(interface_index(e, f)) * n1_];
+      for (int t = 0; t < n1_; ++t) {
+        const NodeState lower = node_state(q, own0 + t * stride);
+        const NodeState upper = node_state(q, other0 + t * stride);
+        out[t].lower = axis_flux(lower, fi.axis, beta_);
+        out[t].upper = axis_flux(upper, fi.axis, beta_);
+        out[t].numerical =
+            rusanov_flux(lower, out[t].lower, upper, out[t].upper, 1.0, fi.axis, beta_);
+      }
+    }
+  }
+}
+
 void SpectralSolver::face_penalties(const Conserved& q, int e) {
   const int ex = e % sub_x_, ey = e / sub_x_;
   const double lx = faces_x_[ex + 1] - faces_x_[ex], ly = faces_y_[ey + 1] - faces_y_[ey];
@@ -358,19 +398,21 @@ void SpectralSolver::face_penalties(const Conserved& q, int e) {
     const double tau = (2.0 / (along_x ? lx : ly)) / w0;  // tau = (2/L)/w_0 (section 4.2)
     const double half_tangential = 0.5 * (along_x ? ly : lx);
     const bool outflow_face = fi.neighbour < 0 && fi.boundary == BoundaryType::outflow;
-    // Node t of the face: own index base + t stride; the neighbour's coincident node likewise.
     const long own0 = face_node(e, f, 0), stride = along_x ? n1_ : 1;
-    const long other0 = fi.neighbour >= 0 ? face_node(fi.neighbour, f ^ 1, 0) : 0;
+    const InterfaceFlux* shared =
+        fi.neighbour >= 0 ? &interface_flux_[static_cast<std::size_t>(interface_index(e, f)) * n1_]
+                          : nullptr;
+    const bool lower = fi.normal > 0;  // e is the face's lower subdomain
     for (int t = 0; t < n1_; ++t) {
       const long own = own0 + t * stride;
-      const NodeState in = node_state(q, own);
-      const Flux f_in = axis_flux(in, fi.axis, beta_);
-      Flux numerical;
-      if (fi.neighbour >= 0) {
-        const NodeState out = node_state(q, other0 + t * stride);
-        numerical =
-            rusanov_flux(in, f_in, out, axis_flux(out, fi.axis, beta_), fi.normal, fi.axis, beta_);
+      Flux numerical, f_in;
+      if (shared) {
+        const InterfaceFlux& s = shared[t];
+        f_in = lower ? s.lower : s.upper;
+        numerical = lower ? s.numerical : Flux{-s.numerical.h, -s.numerical.hu, -s.numerical.hv};
       } else {
+        const NodeState in = node_state(q, own);
+        f_in = axis_flux(in, fi.axis, beta_);
         numerical = boundary_flux(in, f_in, fi.boundary, fi.normal, fi.axis, beta_);
       }
       if (subcell_) face_flux_[(static_cast<std::size_t>(e) * 4 + f) * n1_ + t] = numerical;
@@ -457,6 +499,7 @@ void SpectralSolver::evaluate_rhs() {
 #pragma omp parallel
   {
     rhs_pass(state_);
+    interface_pass(state_);
 #pragma omp for schedule(static)
     for (int e = 0; e < subdomains; ++e) {
       face_penalties(state_, e);
@@ -523,7 +566,8 @@ double SpectralSolver::euler_substep(Conserved& from, Conserved& to, Stage stage
 #pragma omp parallel
   {
     rhs_pass(from);
-    // Each subdomain gathers its neighbours' face values: no scatter, no race.
+    interface_pass(from);
+    // Each subdomain gathers its faces' fluxes: no scatter, no race.
 #pragma omp for schedule(static)
     for (int e = 0; e < subdomains; ++e) {
       face_penalties(from, e);

@@ -135,6 +135,10 @@ class SpectralSolver final : public runtime::Simulation {
   void blending_pass(const Conserved& q);
   void blend_subcells(const Conserved& q, int e, double delta_t);
   void rhs_pass(Conserved& q);
+  // The Rusanov flux of every interior face node, once per face (inside a parallel region).
+  void interface_pass(const Conserved& q);
+  // Index of the interior face f of subdomain e in interface_flux_ (its neighbour >= 0).
+  long interface_index(int e, int f) const;
   void face_penalties(const Conserved& q, int e);
   void euler_update(const Conserved& from, Conserved& to, int e, Stage stage, double dt);
   void limit_subdomain(Conserved& q, int e);
@@ -189,6 +193,12 @@ class SpectralSolver final : public runtime::Simulation {
   std::vector<double> u_n_, v_n_, div_n_, k_frozen_, slope_n_, a_, w_x_, w_y_, z_x_, z_y_;
   std::vector<unsigned char> fixed_;
   int pressure_iterations_ = 0;
+  // Per interior face node: F*_n with n pointing from the lower (west / south) subdomain to the
+  // upper one, and the two sides' physical fluxes along the axis.
+  struct InterfaceFlux {
+    Flux numerical, lower, upper;
+  };
+  std::vector<InterfaceFlux> interface_flux_;
 
   double time_ = 0;
   long steps_ = 0;
