@@ -255,12 +255,12 @@ long SpectralSolver::face_node(int e, int f, int t) const {
 template <int N1>
 void SpectralSolver::volume_terms(Conserved& q, int e) {
   using B = Block<N1>;
-  const int n = n1_;
+  const int n = N1 == Eigen::Dynamic ? n1_ : N1;  // compile-time trip counts for the fixed sizes
   const long base = index(e, 0, 0);
   const int ex = e % sub_x_, ey = e / sub_x_;
   const double sx = 2.0 / (faces_x_[ex + 1] - faces_x_[ex]);  // d/dx = (2/L_x) d/dxi
   const double sy = 2.0 / (faces_y_[ey + 1] - faces_y_[ey]);
-  const typename B::ConstMap d(d_.data(), n, n), d_t(d_t_.data(), n, n);
+  const typename B::ConstMap d(d_.data(), n, n);
   const typename B::ConstMap h(q.h.data() + base, n, n), g_x(g_x_.data() + base, n, n),
       g_z(g_z_.data() + base, n, n);
   typename B::Map hu(q.hu.data() + base, n, n), hv(q.hv.data() + base, n, n);
@@ -268,7 +268,7 @@ void SpectralSolver::volume_terms(Conserved& q, int e) {
   typename B::Map rate_h(rate_.h.data() + base, n, n), rate_hu(rate_.hu.data() + base, n, n),
       rate_hv(rate_.hv.data() + base, n, n);
   typename B::Mat f_h(n, n), g_h(n, n), f_hu(n, n), f_hv(n, n), g_hu(n, n), g_hv(n, n);
-  typename B::Mat tmp(n, n), dx_fh(n, n), dy_gh(n, n), dx_h(n, n), dy_h(n, n);
+  typename B::Mat dx_fh(n, n), dy_gh(n, n), dx_h(n, n), dy_h(n, n);
   const int count = n * n;
   const double eps = desingularisation_depth(e);
 
@@ -286,18 +286,14 @@ void SpectralSolver::volume_terms(Conserved& q, int e) {
     g_h(c) = hc * v(c);
   }
   // ((D (x) I) F)_ij = sum_m D_im F_mj, ((I (x) D) G)_ij = sum_m D_jm G_im (section 4.1).
-  minus_first_row(f_h, tmp);
-  dx_fh.noalias() = d.lazyProduct(tmp);
-  minus_first_col(g_h, tmp);
-  dy_gh.noalias() = tmp.lazyProduct(d_t);
+  derivative_x(d, f_h, dx_fh);
+  derivative_y(d, g_h, dy_gh);
 
   // Earth pressure per node from div = (d_x(hu) - u d_x h)/h + (d_y(hv) - v d_y h)/h (section 2).
   const bool frozen = freeze_k_;
   if (needs_divergence_ && !frozen) {
-    minus_first_row(h, tmp);
-    dx_h.noalias() = d.lazyProduct(tmp);
-    minus_first_col(h, tmp);
-    dy_h.noalias() = tmp.lazyProduct(d_t);
+    derivative_x(d, h, dx_h);
+    derivative_y(d, h, dy_h);
   }
   for (int c = 0; c < count; ++c) {
     const double hc = h(c);
@@ -325,16 +321,12 @@ void SpectralSolver::volume_terms(Conserved& q, int e) {
 
   // dQ/dt = -(2/L_x) (D (x) I) F - (2/L_y) (I (x) D) G + S, S = g_x h (section 4.1).
   rate_h = -sx * dx_fh - sy * dy_gh;
-  minus_first_row(f_hu, tmp);
-  rate_hu.noalias() = d.lazyProduct(tmp);
-  minus_first_col(g_hu, tmp);
-  dy_gh.noalias() = tmp.lazyProduct(d_t);
+  derivative_x(d, f_hu, rate_hu);
+  derivative_y(d, g_hu, dy_gh);
   rate_hu = -sx * rate_hu - sy * dy_gh;
   rate_hu.array() += g_x.array() * h.array();
-  minus_first_row(f_hv, tmp);
-  rate_hv.noalias() = d.lazyProduct(tmp);
-  minus_first_col(g_hv, tmp);
-  dy_gh.noalias() = tmp.lazyProduct(d_t);
+  derivative_x(d, f_hv, rate_hv);
+  derivative_y(d, g_hv, dy_gh);
   rate_hv = -sx * rate_hv - sy * dy_gh;
 }
 

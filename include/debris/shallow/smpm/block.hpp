@@ -18,16 +18,34 @@ struct Block {
   using ConstMap = Eigen::Map<const Eigen::Matrix<double, N1, N1>>;
 };
 
-// out = Q - 1 Q_0. (the first row subtracted from every row): D (Q - 1 Q_0.) = D Q for any Q,
-// and it is exactly 0 for data constant along x (section 4.1: D of a constant is zero).
-template <typename Out, typename Q>
-void minus_first_row(const Q& q, Out& out) {
-  out = q.rowwise() - q.row(0);
+// out = D (Q - 1 Q_0.), the derivative along x (the first index) up to the factor 2/L_x: with
+// the first row subtracted, data constant along x differentiates to exactly 0 (section 4.1:
+// D of a constant is zero), and the m = 0 term vanishes. i runs innermost, contiguous in D, Q
+// and out.
+template <typename D, typename Q, typename Out>
+void derivative_x(const D& d, const Q& q, Out& out) {
+  const int n = static_cast<int>(q.rows());
+  for (int j = 0; j < n; ++j) {
+    double acc[kMaxNodes1D] = {};
+    for (int m = 1; m < n; ++m) {
+      const double q_m = q(m, j) - q(0, j);
+      for (int i = 0; i < n; ++i) acc[i] += d(i, m) * q_m;
+    }
+    for (int i = 0; i < n; ++i) out(i, j) = acc[i];
+  }
 }
-// out = Q - Q_.0 1^T, the same along y.
-template <typename Out, typename Q>
-void minus_first_col(const Q& q, Out& out) {
-  out = q.colwise() - q.col(0);
+// out = (Q - Q_.0 1^T) D^T, the same along y (the second index).
+template <typename D, typename Q, typename Out>
+void derivative_y(const D& d, const Q& q, Out& out) {
+  const int n = static_cast<int>(q.rows());
+  for (int j = 0; j < n; ++j) {
+    double acc[kMaxNodes1D] = {};
+    for (int m = 1; m < n; ++m) {
+      const double d_jm = d(j, m);
+      for (int i = 0; i < n; ++i) acc[i] += (q(i, m) - q(i, 0)) * d_jm;
+    }
+    for (int i = 0; i < n; ++i) out(i, j) = acc[i];
+  }
 }
 
 }  // namespace debris::shallow::smpm
