@@ -46,13 +46,15 @@ void divergence_block(const OperatorGrid& g, int e, const double* u_x, const dou
                       double* div) {
   using B = Block<N1>;
   const Subdomain s = subdomain(g, e);
-  const int n = s.n1, last = n - 1;
+  const int n = N1 == Eigen::Dynamic ? s.n1 : N1, last = n - 1;
   const typename B::ConstMap d(g.basis->differentiation.data(), n, n);
   const typename B::ConstMap ux(u_x + s.base, n, n), uy(u_y + s.base, n, n);
   typename B::Map out(div + s.base, n, n);
   // ((D (x) I) U)_ij = sum_m D_im U_mj, ((I (x) D) V)_ij = sum_m D_jm V_im (section 4.1).
-  out.noalias() = s.sx * d.lazyProduct(ux);
-  out.noalias() += s.sy * uy.lazyProduct(d.transpose());
+  typename B::Mat dy_v(n, n);
+  derivative_x(d, ux, out);
+  derivative_y(d, uy, dy_v);
+  out = s.sx * out + s.sy * dy_v;
   const long nn = static_cast<long>(n) * n;
   const Boundaries& bc = g.boundaries;
   for (int t = 0; t < n; ++t) {
@@ -87,12 +89,14 @@ template <int N1>
 void gradient_block(const OperatorGrid& g, int e, const double* p, double* g_x, double* g_y) {
   using B = Block<N1>;
   const Subdomain s = subdomain(g, e);
-  const int n = s.n1, last = n - 1;
+  const int n = N1 == Eigen::Dynamic ? s.n1 : N1, last = n - 1;
   const typename B::ConstMap d(g.basis->differentiation.data(), n, n);
   const typename B::ConstMap q(p + s.base, n, n);
   typename B::Map gx(g_x + s.base, n, n), gy(g_y + s.base, n, n);
-  gx.noalias() = s.sx * d.lazyProduct(q);
-  gy.noalias() = s.sy * q.lazyProduct(d.transpose());
+  derivative_x(d, q, gx);
+  derivative_y(d, q, gy);
+  gx *= s.sx;
+  gy *= s.sy;
   const long nn = static_cast<long>(n) * n;
   const Boundaries& bc = g.boundaries;
   for (int t = 0; t < n; ++t) {
