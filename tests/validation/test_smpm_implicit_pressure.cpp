@@ -7,6 +7,8 @@
 //   w = sqrt(k_mid g h0 kappa^2 - gamma^2).
 // The step is 14 and 28 times the explicit limit of the k(div) viscosity; the implicit scheme
 // converges to the theory at first order in dt.
+// A large mode (|div| up to 2.4 eps_div, where tanh is far from linear) checks the nonlinear
+// consistency: below the explicit limit the implicit run converges to the explicit k(div) run.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -22,14 +24,14 @@ using namespace debris::test;
 
 constexpr double kH0 = 0.05, kU0 = 1e-3, kLength = 1.0, kEnd = 0.6;
 
-shallow::Config box(double cfl) {
+shallow::Config box(double cfl, double divergence_scale = 1.0) {
   shallow::Config c = smpm_config(terrain::inclined_plane(0.0), 0.0, kLength, 0.0, 0.125, 8, 8, 1);
   c.internal_friction = rad(40);
   c.bed_friction = 0.0;
   c.dry_depth = 1e-5 * kH0;
   c.cfl = cfl;
   c.earth_pressure.mode = shallow::EarthPressureMode::regularised;
-  c.earth_pressure.divergence_scale = 1.0;  // |div| <= pi U0 = 3e-3 1/s: k linear in div
+  c.earth_pressure.divergence_scale = divergence_scale;  // 1: |div| <= pi U0 = 3e-3 1/s, linear
   c.earth_pressure.implicit = true;
   c.earth_pressure.implicit_tolerance = 1e-8;
   set_depth(c, [](double, double) { return kH0; });
@@ -51,13 +53,19 @@ struct ModeRun {
   long steps;
 };
 
+// Sets u = u0 sin(kappa x) on the layer.
+void set_mode(shallow::smpm::SpectralSolver& s, double u0) {
+  const double kappa = M_PI / kLength;
+  std::vector<double> h = s.depth(), hu(h.size()), hv(h.size(), 0.0);
+  for (std::size_t n = 0; n < h.size(); ++n) hu[n] = kH0 * u0 * std::sin(kappa * s.node_x()[n]);
+  s.set_state(h, hu, hv);
+}
+
 ModeRun run(double cfl) {
   const shallow::Config c = box(cfl);
   shallow::smpm::SpectralSolver s(c);
   const double kappa = M_PI / kLength;
-  std::vector<double> h = s.depth(), hu(h.size()), hv(h.size(), 0.0);
-  for (std::size_t n = 0; n < h.size(); ++n) hu[n] = kH0 * kU0 * std::sin(kappa * s.node_x()[n]);
-  s.set_state(h, hu, hv);
+  set_mode(s, kU0);
   const shallow::EarthPressure& k = s.earth_pressure();
   const double d = 0.5 * c.gravity * kH0 * k.max_divergence_slope();  // D = g h0 |k'(0)| / 2
   const double gamma = 0.5 * d * kappa * kappa;
@@ -90,6 +98,50 @@ TEST(SmpmImplicitPressure, DampedModeFollowsTheLinearTheoryFarBeyondTheExplicitL
   EXPECT_LT(coarse.worst, 2e-3);
   EXPECT_LT(fine.worst, 1e-3);
   EXPECT_GT(coarse.worst / fine.worst, 1.7);
+}
+
+// The large mode u0 = 0.6 m/s (Froude 0.86, |div| <= 1.9 1/s against eps_div = 0.8 1/s) to
+// 0.1 s: the explicit k(div) at its viscous step against the implicit one at a fixed step,
+// max |h u_implicit - h u_explicit| / (h0 u0) at the end.
+double large_mode_gap(bool implicit, double dt) {
+  constexpr double kLargeU0 = 0.6, kLargeEnd = 0.1;
+  shallow::Config c = box(0.45, 0.8);
+  c.earth_pressure.implicit = implicit;
+  shallow::smpm::SpectralSolver s(c);
+  set_mode(s, kLargeU0);
+  if (implicit) {
+    debris::test::run_fixed_dt(s, kLargeEnd, dt);
+  } else {
+    run_sim_to(s, kLargeEnd);
+  }
+  static std::vector<double> reference;  // the explicit run's h u
+  if (!implicit) reference = s.momentum_x();
+  double worst = 0;
+  for (std::size_t n = 0; n < reference.size(); ++n) {
+    worst = std::max(worst, std::abs(s.momentum_x()[n] - reference[n]) / (kH0 * kLargeU0));
+  }
+  std::printf(
+      "large mode, %s k(div): %ld steps to %.2f s, max |hu - hu_explicit| / (h0 u0) = %.3e\n",
+      implicit ? "implicit" : "explicit", s.step_count(), s.time(), worst);
+  return worst;
+}
+
+TEST(SmpmImplicitPressure, LargeModeConvergesToTheExplicitKBelowItsLimit) {
+  shallow::Config explicit_config = box(0.45, 0.8);
+  explicit_config.earth_pressure.implicit = false;
+  shallow::smpm::SpectralSolver probe(explicit_config);
+  set_mode(probe, 0.6);
+  const double explicit_dt = probe.stable_time_step();  // the k(div) viscous limit, 1.5e-5 s
+  large_mode_gap(false, 0.0);
+  // Measured: 8.1e-4, 7.8e-4 and 7.3e-4 at 1, 1/2 and 1/4 of the limit, the rest being the two
+  // divergences (central for the correction, strong form in the explicit stages); 8.9e-3 at 20
+  // times it, the first-order error of the stiff part. With the stages' k taken as k(div^n)
+  // (no - k' div^n) the gap at half the limit is 0.088; with the correction left out, 0.13.
+  const double half = large_mode_gap(true, 0.5 * explicit_dt);
+  const double far = large_mode_gap(true, 20 * explicit_dt);
+  EXPECT_LT(half, 1e-3);
+  EXPECT_GT(far, 3 * half);
+  EXPECT_LT(far, 2e-2);
 }
 
 }  // namespace
