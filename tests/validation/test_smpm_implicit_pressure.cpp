@@ -134,13 +134,14 @@ TEST(SmpmImplicitPressure, LargeModeConvergesToTheExplicitKBelowItsLimit) {
   const double explicit_dt = probe.stable_time_step();  // the k(div) viscous limit, 1.5e-5 s
   large_mode_gap(false, 0.0);
   // Measured: 8.1e-4, 7.8e-4 and 7.3e-4 at 1, 1/2 and 1/4 of the limit, the rest being the two
-  // divergences (central for the correction, strong form in the explicit stages); 8.9e-3 at 20
-  // times it, the first-order error of the stiff part. With the stages' k taken as k(div^n)
+  // divergences (central for the correction, strong form in the explicit stages). At 20 times
+  // it, 3.6e-3 or 8.9e-3: that run lands on one of two nearby solutions as the CG tolerance
+  // varies from 1e-12 to 1e-8 (stiff part, first order). With the stages' k taken as k(div^n)
   // (no - k' div^n) the gap at half the limit is 0.088; with the correction left out, 0.13.
   const double half = large_mode_gap(true, 0.5 * explicit_dt);
   const double far = large_mode_gap(true, 20 * explicit_dt);
   EXPECT_LT(half, 1e-3);
-  EXPECT_GT(far, 3 * half);
+  EXPECT_GT(far, 2 * half);
   EXPECT_LT(far, 2e-2);
 }
 

@@ -1,6 +1,7 @@
 // Linearly implicit regularised earth pressure for SMPM (see implicit_pressure.hpp).
 #include "debris/shallow/smpm/implicit_pressure.hpp"
 
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <utility>
 
@@ -154,11 +155,13 @@ void central_gradient(const OperatorGrid& grid, const double* p, double* g_x, do
 
 ImplicitPressure::ImplicitPressure(OperatorGrid grid) : grid_(std::move(grid)) {
   const std::size_t n = grid_.area->size();
-  for (std::vector<double>* v :
-       {&div_, &r_x_, &r_y_, &p_x_, &p_y_, &q_x_, &q_y_, &s_x_, &s_y_, &diag_x_, &diag_y_}) {
+  for (std::vector<double>* v : {&div_, &r_x_, &r_y_, &p_x_, &p_y_, &q_x_, &q_y_, &s_x_, &s_y_}) {
     v->assign(n, 0.0);
   }
   partial_.assign(static_cast<std::size_t>(subdomain_count(grid_)), 0.0);
+  const std::size_t n1 = static_cast<std::size_t>(grid_.basis->order + 1);
+  line_inverse_x_.assign(static_cast<std::size_t>(subdomain_count(grid_)) * n1 * n1 * n1, 0.0);
+  line_inverse_y_.assign(line_inverse_x_.size(), 0.0);
 }
 
 void ImplicitPressure::grad_a_div(const std::vector<double>& a, const double* u_x,
@@ -187,8 +190,9 @@ void ImplicitPressure::apply(const std::vector<double>& h, const std::vector<dou
   }
 }
 
-void ImplicitPressure::diagonal(const std::vector<double>& h, const std::vector<double>& a,
-                                const std::vector<unsigned char>& fixed, double dt) {
+void ImplicitPressure::line_blocks(const std::vector<double>& h, const std::vector<double>& a,
+                                   const std::vector<unsigned char>& fixed, double dt) {
+  using Mat = Block<Eigen::Dynamic>::Mat;
   const OperatorGrid& g = grid_;
   const std::vector<double>& area = *g.area;
   const Eigen::MatrixXd& d = g.basis->differentiation;
@@ -197,56 +201,98 @@ void ImplicitPressure::diagonal(const std::vector<double>& h, const std::vector<
     const Subdomain s = subdomain(g, e);
     const int n = s.n1, last = n - 1;
     const long nn = static_cast<long>(n) * n;
-    // Div coefficient of the own velocity at a face node: the own side's share of the average
-    // (or all of it at a wall), and the coincident node's share across an interface.
+    // Div coefficient of the own velocity at a face node (sign -1 at the low face, +1 at the
+    // high one): the own side's share of the average, or all of it at a wall.
     const auto own_lift = [&](int neighbour, BoundaryType type, double lift, double sign) {
       if (neighbour >= 0) return -sign * 0.5 * lift;
       return is_wall(type) ? -sign * lift : 0.0;
     };
-    // That lift at node k of a line: the low face (sign -1) at k = 0, the high one at k = N.
-    const auto end_lift = [&](int k, int low, int high, BoundaryType low_type,
-                              BoundaryType high_type, double lift) {
-      return k == 0      ? own_lift(low, low_type, lift, -1.0)
-             : k == last ? own_lift(high, high_type, lift, 1.0)
-                         : 0.0;
+    // The neighbour's coincident node sees half of the face velocity through the average.
+    const auto across = [&](int neighbour, long node, double lift) {
+      return neighbour >= 0 ? area[neighbour * nn + node] * a[neighbour * nn + node] *
+                                  (0.5 * lift) * (0.5 * lift)
+                            : 0.0;
     };
-    // sum_m M A (scale D_mk + lift [m = k])^2 over the nodes node(m) of the line through k.
-    const auto line_sum = [&](int k, double scale, double lift, auto node) {
-      double sum = 0;
+    // The line's block of M h + dt Div^T (M A) Div: Div rows node(m) of the line,
+    // B_mk = scale D_mk + the face lift at m = k, plus the coincident nodes' share at the ends.
+    const auto block = [&](auto node, double scale, double low_lift, double high_lift,
+                           double low_across, double high_across, double* inverse) {
+      Mat b = Mat::Zero(n, n), k = Mat::Zero(n, n);
       for (int m = 0; m < n; ++m) {
-        const long cm = node(m);
-        const double coefficient = scale * d(m, k) + (m == k ? lift : 0.0);
-        sum += area[cm] * a[cm] * coefficient * coefficient;
+        for (int c = 0; c < n; ++c) b(m, c) = scale * d(m, c);
       }
-      return sum;
+      b(0, 0) += low_lift;
+      b(last, last) += high_lift;
+      for (int m = 0; m < n; ++m) b.row(m) *= std::sqrt(area[node(m)] * a[node(m)]);
+      k.noalias() = dt * b.transpose() * b;
+      for (int c = 0; c < n; ++c) k(c, c) += area[node(c)] * h[node(c)];
+      k(0, 0) += dt * low_across;
+      k(last, last) += dt * high_across;
+      for (int c = 0; c < n; ++c) {
+        if (!fixed[node(c)]) continue;
+        k.row(c).setZero();
+        k.col(c).setZero();
+        k(c, c) = 1.0;
+      }
+      Mat identity = Mat::Identity(n, n);
+      Eigen::Map<Mat> out(inverse, n, n);
+      out = k.llt().solve(identity);
     };
-    for (int j = 0; j < n; ++j) {
-      for (int i = 0; i < n; ++i) {
-        const long c = s.base + j * n + i;
-        if (fixed[c]) {
-          diag_x_[c] = diag_y_[c] = 1.0;
-          continue;
-        }
-        // x component at (i, j): Div rows (m, j) of this subdomain, D_mi sx + the lift at m = i;
-        // y component: rows (i, m), D_mj sy + the lift at m = j.
-        double sum_x = line_sum(i, s.sx, end_lift(i, s.west, s.east, bc.x_min, bc.x_max, s.lift_x),
-                                [&](int m) { return s.base + j * n + m; });
-        double sum_y =
-            line_sum(j, s.sy, end_lift(j, s.south, s.north, bc.y_min, bc.y_max, s.lift_y),
-                     [&](int m) { return s.base + m * n + i; });
-        // The neighbour's coincident node sees half of this velocity through the average.
-        const auto across = [&](int neighbour, long node, double lift) {
-          return neighbour >= 0 ? area[neighbour * nn + node] * a[neighbour * nn + node] *
-                                      (0.5 * lift) * (0.5 * lift)
-                                : 0.0;
-        };
-        if (i == 0) sum_x += across(s.west, j * n + last, s.lift_x);
-        if (i == last) sum_x += across(s.east, j * n, s.lift_x);
-        if (j == 0) sum_y += across(s.south, static_cast<long>(last) * n + i, s.lift_y);
-        if (j == last) sum_y += across(s.north, i, s.lift_y);
-        diag_x_[c] = area[c] * h[c] + dt * sum_x;
-        diag_y_[c] = area[c] * h[c] + dt * sum_y;
-      }
+    for (int j = 0; j < n; ++j) {  // x-lines for u_x
+      block([&](int m) { return s.base + j * n + m; }, s.sx,
+            own_lift(s.west, bc.x_min, s.lift_x, -1.0), own_lift(s.east, bc.x_max, s.lift_x, 1.0),
+            across(s.west, j * n + last, s.lift_x), across(s.east, j * n, s.lift_x),
+            &line_inverse_x_[(static_cast<std::size_t>(e) * n + j) * nn]);
+    }
+    for (int i = 0; i < n; ++i) {  // y-lines for u_y
+      block([&](int m) { return s.base + m * n + i; }, s.sy,
+            own_lift(s.south, bc.y_min, s.lift_y, -1.0), own_lift(s.north, bc.y_max, s.lift_y, 1.0),
+            across(s.south, static_cast<long>(last) * n + i, s.lift_y),
+            across(s.north, i, s.lift_y),
+            &line_inverse_y_[(static_cast<std::size_t>(e) * n + i) * nn]);
+    }
+  });
+}
+
+namespace {
+
+// s = K^-1 r on every line of subdomain e; K^-1 is symmetric, so row k is read contiguously.
+template <int N1>
+void precondition_block(int n, int e, const std::vector<double>& inverse_x,
+                        const std::vector<double>& inverse_y, const double* r_x, const double* r_y,
+                        double* s_x, double* s_y) {
+  if constexpr (N1 != Eigen::Dynamic) n = N1;
+  const long nn = static_cast<long>(n) * n, base = static_cast<long>(e) * nn;
+  for (int j = 0; j < n; ++j) {
+    const double* inv = &inverse_x[(static_cast<std::size_t>(e) * n + j) * nn];
+    const double* r = r_x + base + j * n;
+    for (int k = 0; k < n; ++k) {
+      double sum = 0;
+      for (int m = 0; m < n; ++m) sum += inv[k * n + m] * r[m];
+      s_x[base + j * n + k] = sum;
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    const double* inv = &inverse_y[(static_cast<std::size_t>(e) * n + i) * nn];
+    for (int k = 0; k < n; ++k) {
+      double sum = 0;
+      for (int m = 0; m < n; ++m) sum += inv[k * n + m] * r_y[base + m * n + i];
+      s_y[base + k * n + i] = sum;
+    }
+  }
+}
+
+}  // namespace
+
+void ImplicitPressure::precondition(const double* r_x, const double* r_y, double* s_x,
+                                    double* s_y) {
+  const int n = grid_.basis->order + 1;
+  for_each_subdomain(grid_, [&](int e) {
+    if (n == 9) {
+      precondition_block<9>(n, e, line_inverse_x_, line_inverse_y_, r_x, r_y, s_x, s_y);
+    } else {
+      precondition_block<Eigen::Dynamic>(n, e, line_inverse_x_, line_inverse_y_, r_x, r_y, s_x,
+                                         s_y);
     }
   });
 }
@@ -272,15 +318,17 @@ CorrectionSolve ImplicitPressure::solve(const std::vector<double>& h, const std:
   const std::vector<double>& area = *grid_.area;
   // r = M dt Grad(A Div w), the right-hand side with z_0 = 0.
   grad_a_div(a, w_x, w_y, r_x_.data(), r_y_.data());
-  diagonal(h, a, fixed, dt);
+  line_blocks(h, a, fixed, dt);
 #pragma omp parallel for schedule(static)
   for (long c = 0; c < n; ++c) {
     const double scale = fixed[c] ? 0.0 : area[c] * dt;
     r_x_[c] *= scale;
     r_y_[c] *= scale;
     z_x[c] = z_y[c] = 0.0;
-    s_x_[c] = r_x_[c] / diag_x_[c];
-    s_y_[c] = r_y_[c] / diag_y_[c];
+  }
+  precondition(r_x_.data(), r_y_.data(), s_x_.data(), s_y_.data());
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < n; ++c) {
     p_x_[c] = s_x_[c];
     p_y_[c] = s_y_[c];
   }
@@ -299,9 +347,8 @@ CorrectionSolve ImplicitPressure::solve(const std::vector<double>& h, const std:
       z_y[c] += alpha * p_y_[c];
       r_x_[c] -= alpha * q_x_[c];
       r_y_[c] -= alpha * q_y_[c];
-      s_x_[c] = r_x_[c] / diag_x_[c];
-      s_y_[c] = r_y_[c] / diag_y_[c];
     }
+    precondition(r_x_.data(), r_y_.data(), s_x_.data(), s_y_.data());
     const double rs_next = dot(r_x_.data(), r_y_.data(), s_x_.data(), s_y_.data());
     out.residual = std::sqrt(rs_next / rs0);
     if (out.residual <= tolerance) {

@@ -18,8 +18,11 @@
 // Div and Grad are the collocation derivatives with central interface values (the
 // DG-equivalent penalty's average; Bassi & Rebay 1997), so that Grad is exactly minus the
 // adjoint of Div in the GLL quadrature inner product (summation by parts of the LGL
-// derivative) and the system is symmetric positive definite: conjugate gradients, Jacobi
-// preconditioned, summed in a fixed order (results independent of the thread count). Grad is
+// derivative) and the system is symmetric positive definite: conjugate gradients, summed in a
+// fixed order (results independent of the thread count), preconditioned by the exact blocks of
+// the operator along each subdomain line (x-lines for the x component, y-lines for y; the
+// couplings across interfaces and between the components are left out). That halves the
+// iterations of point Jacobi (full-resolution flume: 116 instead of 214 per step). Grad is
 // also the linearisation in k of the explicit pressure gradient (strong form + penalty with
 // the averaged flux), so the explicit remainder carries none of the stiffness; k^n itself is
 // evaluated from Div u^n.
@@ -79,16 +82,18 @@ class ImplicitPressure {
   void apply(const std::vector<double>& h, const std::vector<double>& a,
              const std::vector<unsigned char>& fixed, double dt, const double* p_x,
              const double* p_y, double* q_x, double* q_y);
-  // diag of that operator, from every Div coefficient a node's velocity has (own subdomain and
-  // the coincident node across an interface).
-  void diagonal(const std::vector<double>& h, const std::vector<double>& a,
-                const std::vector<unsigned char>& fixed, double dt);
+  // The inverses of the operator's blocks along each subdomain line (x-lines for the x
+  // component, y-lines for y): the line-Jacobi preconditioner.
+  void line_blocks(const std::vector<double>& h, const std::vector<double>& a,
+                   const std::vector<unsigned char>& fixed, double dt);
+  // s = P r with those blocks.
+  void precondition(const double* r_x, const double* r_y, double* s_x, double* s_y);
   // sum_n (x_x y_x + x_y y_y), in subdomain order.
   double dot(const double* x_x, const double* x_y, const double* y_x, const double* y_y);
 
   OperatorGrid grid_;
-  std::vector<double> div_, r_x_, r_y_, p_x_, p_y_, q_x_, q_y_, s_x_, s_y_, diag_x_, diag_y_;
-  std::vector<double> partial_;
+  std::vector<double> div_, r_x_, r_y_, p_x_, p_y_, q_x_, q_y_, s_x_, s_y_;
+  std::vector<double> partial_, line_inverse_x_, line_inverse_y_;
 };
 
 }  // namespace debris::shallow::smpm
