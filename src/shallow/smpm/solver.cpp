@@ -109,7 +109,6 @@ SpectralSolver::SpectralSolver(const Config& config)
                   !config.earth_pressure.hydrostatic_at_rest),
       k_const_(config.earth_pressure.constant_value) {
   d_ = basis_.differentiation;
-  d_t_ = d_.transpose();
   filt_ = filter_matrix(basis_, config_.smpm.filter_order, config_.smpm.filter_strength);
   filt_t_ = filt_.transpose();
   if (config_.smpm.shock_filter.enabled) {

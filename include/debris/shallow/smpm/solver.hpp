@@ -166,8 +166,8 @@ class SpectralSolver final : public runtime::Simulation {
   bool needs_divergence_, constant_k_;
   double k_const_;
 
-  // Operators: D, D^T, Filt, Filt^T ((N+1) x (N+1), column-major); tensor weights w_i w_j.
-  Eigen::MatrixXd d_, d_t_, filt_, filt_t_;
+  // Operators: D, Filt, Filt^T ((N+1) x (N+1), column-major); tensor weights w_i w_j.
+  Eigen::MatrixXd d_, filt_, filt_t_;
   std::vector<double> weights2_;
   std::vector<double> faces_x_, faces_y_;
 
