@@ -91,11 +91,13 @@ double EarthPressure::max_divergence_slope() const {
   return mode_ == EarthPressureMode::regularised ? (k_pass_ - k_act_) / (2.0 * eps_div_) : 0.0;
 }
 
-double EarthPressure::divergence_slope(double div, double speed) const {
+double EarthPressure::chord_slope(double div, double speed) const {
   if (mode_ != EarthPressureMode::regularised) return 0.0;
   if (hydrostatic_at_rest_ && speed < speed_at_rest_) return 0.0;
-  const double t = std::tanh(div / eps_div_);
-  return -0.5 * (k_pass_ - k_act_) / eps_div_ * (1.0 - t * t);  // d/d div of the tanh form
+  const double x = div / eps_div_;
+  // tanh(x)/x = 1 - x^2/3 + O(x^4): 1 to round-off below |x| = 1e-8.
+  const double ratio = std::abs(x) < 1e-8 ? 1.0 : std::tanh(x) / x;
+  return -0.5 * (k_pass_ - k_act_) / eps_div_ * ratio;
 }
 
 }  // namespace debris::shallow

@@ -80,6 +80,28 @@ TEST(EarthPressure, ModesAndLimits) {
   EXPECT_EQ(reg.k_max(), kp);
 }
 
+TEST(EarthPressure, ChordSlopeFromZeroDivergence) {
+  const double pi = rad(40), pb = rad(29);
+  const EarthPressure reg(mode(EarthPressureMode::regularised), pi, pb);
+  // The chord (k(div) - k(0)) / div, also where tanh saturates (div = 10 eps_div and beyond).
+  for (double div : {-30.0, -1.0, -0.05, 1e-3, 0.1, 1.0, 30.0}) {
+    const double chord = (reg.coefficient(div, 1.0) - reg.coefficient(0.0, 1.0)) / div;
+    EXPECT_NEAR(reg.chord_slope(div, 1.0), chord, 1e-12 * std::abs(chord)) << div;
+    EXPECT_LT(reg.chord_slope(div, 1.0), 0.0) << div;
+  }
+  // Its limit at div = 0 is the tangent there, the largest |dk/d div|.
+  EXPECT_NEAR(reg.chord_slope(1e-12, 1.0), -reg.max_divergence_slope(),
+              1e-15 * reg.max_divergence_slope());
+  EXPECT_EQ(reg.chord_slope(0.0, 1.0), -reg.max_divergence_slope());
+  // Constant and switched k have no chord; nor does a node held at rest.
+  EXPECT_EQ(EarthPressure(mode(EarthPressureMode::active_passive), pi, pb).chord_slope(1.0, 1.0),
+            0.0);
+  EarthPressureConfig at_rest = mode(EarthPressureMode::regularised);
+  at_rest.hydrostatic_at_rest = true;
+  at_rest.speed_at_rest = 1e-3;
+  EXPECT_EQ(EarthPressure(at_rest, pi, pb).chord_slope(1.0, 5e-4), 0.0);
+}
+
 TEST(EarthPressure, HydrostaticAtRest) {
   EarthPressureConfig cfg = mode(EarthPressureMode::regularised);
   cfg.hydrostatic_at_rest = true;

@@ -133,16 +133,43 @@ TEST(SmpmImplicitPressure, LargeModeConvergesToTheExplicitKBelowItsLimit) {
   set_mode(probe, 0.6);
   const double explicit_dt = probe.stable_time_step();  // the k(div) viscous limit, 1.5e-5 s
   large_mode_gap(false, 0.0);
-  // Measured: 8.1e-4, 7.8e-4 and 7.3e-4 at 1, 1/2 and 1/4 of the limit, the rest being the two
-  // divergences (central for the correction, strong form in the explicit stages). At 20 times
-  // it, 3.6e-3 or 8.9e-3: that run lands on one of two nearby solutions as the CG tolerance
-  // varies from 1e-12 to 1e-8 (stiff part, first order). With the stages' k taken as k(div^n)
-  // (no - k' div^n) the gap at half the limit is 0.088; with the correction left out, 0.13.
+  // Measured 7.6e-4 at half the limit, the rest being the two divergences (central for the
+  // correction, strong form in the explicit stages), and 8.4e-4 at 20 times it. With the
+  // tangent k'(div^n) in place of the chord (implicit_pressure.hpp) the latter was 3.6e-3 or
+  // 8.9e-3 (two nearby solutions as the CG tolerance varied); with the correction left out
+  // the gap is 0.13.
   const double half = large_mode_gap(true, 0.5 * explicit_dt);
   const double far = large_mode_gap(true, 20 * explicit_dt);
   EXPECT_LT(half, 1e-3);
-  EXPECT_GT(far, 2 * half);
-  EXPECT_LT(far, 2e-2);
+  EXPECT_LT(far, 1.5e-3);
+}
+
+// The release of the flume (section 6) with the regularised k at 36 x 6 subdomains, to 0.1 s
+// at the CFL step: where tanh saturates the pressure stays implicit, so k does not chatter
+// between k_act and k_pass from node to node and no node outruns the release. Measured: max
+// speed 0.81 m/s; with the tangent k'(div^n), which is 0 there, 55 m/s (thin nodes on the
+// pile's upper edge) and dt down to a tenth.
+TEST(SmpmImplicitPressure, FlumeReleaseStaysWithinTheReleaseSpeedBound) {
+  shallow::Config c = flume_id2_config(36, 6, shallow::BoundaryType::slip_wall);
+  c.cfl = 0.45;
+  c.earth_pressure.mode = shallow::EarthPressureMode::regularised;
+  c.earth_pressure.divergence_scale = 0.086;  // section 6
+  c.earth_pressure.implicit = true;
+  shallow::smpm::SpectralSolver s(c);
+  const double bound = release_speed_bound(s, s.earth_pressure().k_max());
+  const double dt0 = s.stable_time_step();
+  double max_speed = 0, min_dt = dt0;
+  run_sim_to(s, 0.1, [&] {
+    max_speed = std::max(max_speed, diagnostic(s, "max_speed"));
+    min_dt = std::min(min_dt, s.stable_time_step());
+  });
+  std::printf(
+      "flume release, regularised k at 36 x 6: %ld steps to 0.1 s, max speed %.3f m/s "
+      "(bound %.3f), dt min %.2e s (first %.2e), centroid %.4f m\n",
+      s.step_count(), max_speed, bound, min_dt, dt0, diagnostic(s, "centroid_x"));
+  ASSERT_TRUE(s.state_is_finite());
+  EXPECT_LE(max_speed, bound);
+  EXPECT_GE(min_dt, 0.5 * dt0);
 }
 
 }  // namespace

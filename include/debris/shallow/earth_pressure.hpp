@@ -31,9 +31,11 @@ class EarthPressure {
   // k then depends smoothly on velocity gradients, which acts as a viscosity in the momentum
   // equations and limits an explicit time step (see FiniteVolumeSolver::stable_time_step).
   double max_divergence_slope() const;
-  // dk/d div (s) of a wet node: -(k_pass - k_act)/(2 eps_div) sech^2(div/eps_div) for the
-  // regularised form where it is not held at rest, else 0.
-  double divergence_slope(double div, double speed) const;
+  // (k(div) - k(0)) / div (s) of a wet node, the chord from div = 0: for the regularised form
+  // -(k_pass - k_act)/(2 eps_div) tanh(x)/x, x = div/eps_div (its tangent at 0 as x -> 0),
+  // where it is not held at rest; else 0. It stays > 0 in magnitude where tanh saturates,
+  // where the tangent dk/d div vanishes.
+  double chord_slope(double div, double speed) const;
 
   double active() const { return k_act_; }
   double passive() const { return k_pass_; }

@@ -696,9 +696,10 @@ void SpectralSolver::freeze_earth_pressure() {
       slope_n_[c] = 0.0;
       continue;
     }
-    // The stages take k(div^n) - k'(div^n) div^n, which lies between k_act and k_pass; the
-    // correction adds k'(div^n) div^{n+1} (implicit_pressure.hpp).
-    slope_n_[c] = -earth_pressure_.divergence_slope(div, speed);
+    // The stages take k(div^n) - c^n div^n with the chord c^n = (k(div^n) - k(0)) / div^n,
+    // i.e. k(0) = k_mid (1 at nodes held at rest); the correction adds c^n div^{n+1}
+    // (implicit_pressure.hpp).
+    slope_n_[c] = -earth_pressure_.chord_slope(div, speed);
     k_frozen_[c] = earth_pressure_.coefficient(div, speed) + slope_n_[c] * div;
   }
   freeze_k_ = true;
@@ -715,7 +716,7 @@ void SpectralSolver::correct_earth_pressure(double dt) {
     fixed_[c] = !(h >= eps);
     w_x_[c] = node_velocity(h, state_.hu[c], h_dry_, eps);
     w_y_[c] = node_velocity(h, state_.hv[c], h_dry_, eps);
-    a_[c] = fixed_[c] ? 0.0 : 0.5 * g_z_[c] * h * h * slope_n_[c];  // A = g_z h^2 |k'| / 2
+    a_[c] = fixed_[c] ? 0.0 : 0.5 * g_z_[c] * h * h * slope_n_[c];  // A = g_z h^2 |c^n| / 2
   }
   // h u^{n+1} - dt Grad(A Div u^{n+1}) = h u**: z = u^{n+1} - u** (implicit_pressure.hpp).
   const CorrectionSolve solve = implicit_->solve(state_.h, a_, fixed_, w_x_.data(), w_y_.data(), dt,

@@ -1,20 +1,26 @@
 #pragma once
 // Linearly implicit treatment of the regularised earth pressure k(div) in SMPM.
 //
-// Linearised about div^n, k(div) = k(div^n) + k'(div^n) (div - div^n), and the pressure
+// With the chord from div = 0, c^n = (k(div^n) - k(0)) / div^n < 0, k(div) is taken as
+// k(0) + c^n div (a lagged secant, as for regularised Bingham flows), and the pressure
 // 1/2 k g_z h^2 puts into the momentum equations the grad-div term grad(A div),
-// A = 1/2 g_z h^2 |k'(div^n)|: a diffusion of the velocity with coefficient g_z h |k'| / 2
-// (3.6 m^2/s on the flume), whose explicit limit on the LGL spacing is ~2e-8 s. So the step
-// runs its explicit stages with k^n - k'^n div^n (between k_act and k_pass) and then solves,
-// for the velocity correction z at the nodes (linearly implicit Euler in the k' part; derived):
+// A = 1/2 g_z h^2 |c^n|: a diffusion of the velocity with coefficient g_z h |c^n| / 2 (up to
+// 3.6 m^2/s on the flume), whose explicit limit on the LGL spacing is ~2e-8 s. So the step
+// runs its explicit stages with k(div^n) - c^n div^n = k(0) and then solves, for the velocity
+// correction z at the nodes (linearly implicit Euler in the c part; derived):
 //
 //   h z - dt Grad(A Div z) = dt Grad(A Div u**),   u^{n+1} = u** + z,
 //
 // i.e. h u^{n+1} - dt Grad(A Div u^{n+1}) = h u**. Its amplification is 1/(1 + c), c >= 0,
-// for every mode: unconditionally stable. The stages must not carry k'^n div^n themselves:
-// the velocity they would drive (dt |k'| g h / dx^2 ~ 1e3 times the rest) reaches the mass
-// fluxes of the stages, which no velocity correction undoes (measured: a 1 mm/s mode grew
-// into 0.2 m/s noise).
+// for every mode: unconditionally stable. Where tanh saturates (|div| >> eps_div, most of a moving
+// flume) the chord stays |c| = (k_pass - k_act) / (2 |div|), so the pressure there is still
+// implicit in div^{n+1}: a mode's divergence decays by 1/(1 + c), never reversed by an explicit k.
+// The tangent k'(div^n), used before, vanishes there: k stayed explicit, flipped between k_act and
+// k_pass from node to node every step, and that chatter drove thin nodes to tens of m/s (flume at
+// 36 x 6: 55 m/s within 0.1 s; the explicit k(div) at its viscous step: 5.7 m/s within 0.0035 s,
+// the most it could run). The stages must not carry c^n div^n themselves: the velocity they would
+// drive (dt |c| g h / dx^2 ~ 1e3 times the rest) reaches the mass fluxes of the stages, which no
+// velocity correction undoes (measured: a 1 mm/s mode grew into 0.2 m/s noise).
 // Div and Grad are the collocation derivatives with central interface values (the
 // DG-equivalent penalty's average; Bassi & Rebay 1997), so that Grad is exactly minus the
 // adjoint of Div in the GLL quadrature inner product (summation by parts of the LGL
@@ -24,7 +30,7 @@
 // couplings across interfaces and between the components are left out). That halves the
 // iterations of point Jacobi (full-resolution flume: 116 instead of 214 per step). Grad is
 // also the linearisation in k of the explicit pressure gradient (strong form + penalty with
-// the averaged flux), so the explicit remainder carries none of the stiffness; k^n itself is
+// the averaged flux), so the explicit remainder carries none of the stiffness; div^n itself is
 // evaluated from Div u^n.
 // Boundaries: at walls the face's normal velocity is 0 in Div (the reflected ghost's average)
 // and the own pressure in Grad; at an open outflow the own velocity in Div and a zero pressure
