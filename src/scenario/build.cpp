@@ -394,7 +394,7 @@ shallow::Config shallow_config(const v1::ShallowModel& model) {
       k.has_divergence_scale() ? k.divergence_scale() : 0.01 * u_ref / l_ref;
   c.earth_pressure.hydrostatic_at_rest = k.hydrostatic_at_rest();
   c.earth_pressure.speed_at_rest = 1e-3 * u_ref;
-  c.earth_pressure.implicit = k.has_implicit() ? k.implicit() : is_smpm(model);
+  c.earth_pressure.implicit = k.has_implicit() ? k.implicit() : true;
   if (k.has_implicit_tolerance()) c.earth_pressure.implicit_tolerance = k.implicit_tolerance();
   return c;
 }

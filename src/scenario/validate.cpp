@@ -209,10 +209,6 @@ void check_numerics(Checker& c, const v1::ShallowModel& m) {
     c.range("shallow.earth_pressure.implicit_tolerance", k.implicit_tolerance(), 0, 0.1, true,
             false);
   }
-  if (k.has_implicit() && k.implicit() && m.numerics().solver() != v1::ShallowNumerics::SMPM) {
-    c.fail("shallow.earth_pressure.implicit",
-           "only the SMPM solver treats k(div) implicitly; the finite-volume solver needs false");
-  }
 }
 
 // --- the particle model (physics/sph-dem.md sections 3-5, 8) --------------------------------

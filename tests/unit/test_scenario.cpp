@@ -187,7 +187,7 @@ TEST(Scenario, SmpmShockFilterIsReadAndChecked) {
   EXPECT_EQ(c.smpm.shock_filter.width, 1.0);
 }
 
-TEST(Scenario, RegularisedKIsImplicitForSmpmAndExplicitForFiniteVolume) {
+TEST(Scenario, RegularisedKIsImplicitByDefaultWithBothSolvers) {
   auto s = scenario::load_scenario_file(examples / "flume_smpm.json");
   auto* k = s.mutable_shallow()->mutable_earth_pressure();
   k->set_mode(v1::EarthPressure::REGULARISED);
@@ -203,16 +203,17 @@ TEST(Scenario, RegularisedKIsImplicitForSmpmAndExplicitForFiniteVolume) {
   c = scenario::shallow_config(s.shallow());
   EXPECT_FALSE(c.earth_pressure.implicit);
   EXPECT_EQ(c.earth_pressure.implicit_tolerance, 1e-6);
-  // The finite-volume solver has the explicit treatment only, and says so.
+  // The finite-volume solver has both treatments too, implicit by default.
   s.mutable_shallow()->mutable_numerics()->set_solver(v1::ShallowNumerics::FINITE_VOLUME);
   s.mutable_shallow()->mutable_grid()->set_cells_x(108);
   s.mutable_shallow()->mutable_grid()->set_cells_y(18);
   EXPECT_EQ(first_error(s), "");
   EXPECT_FALSE(scenario::shallow_config(s.shallow()).earth_pressure.implicit);
   k->set_implicit(true);
-  EXPECT_EQ(first_error(s).rfind("shallow.earth_pressure.implicit", 0), 0u) << first_error(s);
+  EXPECT_EQ(first_error(s), "");
+  EXPECT_TRUE(scenario::shallow_config(s.shallow()).earth_pressure.implicit);
   k->clear_implicit();
-  EXPECT_FALSE(scenario::shallow_config(s.shallow()).earth_pressure.implicit);
+  EXPECT_TRUE(scenario::shallow_config(s.shallow()).earth_pressure.implicit);
 }
 
 TEST(Scenario, SmpmSubcellBlendingIsOnByDefaultAndChecked) {

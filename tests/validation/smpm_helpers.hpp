@@ -6,6 +6,7 @@
 #include <limits>
 #include <vector>
 
+#include "debris/shallow/fv/solver.hpp"
 #include "debris/shallow/smpm/lgl.hpp"
 #include "debris/shallow/smpm/solver.hpp"
 #include "fv_helpers.hpp"
@@ -93,21 +94,37 @@ class SmpmSampler {
 // A bound on any speed of a mass released at rest, from the initial state: the free fall
 // sqrt(2 g (z_top - z_low)) from the highest material point (bed + h cos zeta) to the lowest
 // bed point, plus the dam-break front speed 2 sqrt(k g h_max) that the earth pressure can add
-// (Ritter 1892). Friction only lowers it. Sampled on the SMPM nodes.
-inline double release_speed_bound(const shallow::smpm::SpectralSolver& s, double k_max) {
-  const terrain::Surface& surface = *s.config().surface;
+// (Ritter 1892). Friction only lowers it. Sampled at the points (x[c], y[c]) of depth h[c].
+inline double release_speed_bound(const shallow::Config& config, double k_max,
+                                  const std::vector<double>& x, const std::vector<double>& y,
+                                  const std::vector<double>& h) {
+  const terrain::Surface& surface = *config.surface;
   double z_top = -std::numeric_limits<double>::infinity();
   double z_low = std::numeric_limits<double>::infinity();
   double h_max = 0;
-  for (long c = 0; c < s.node_count(); ++c) {
-    const double x = s.node_x()[c], y = s.node_y()[c], h = s.depth()[c];
-    const double z = surface.position(x, y)[2];
-    if (h > 0) z_top = std::max(z_top, z + h * std::cos(surface.inclination(x, y)));
+  for (std::size_t c = 0; c < h.size(); ++c) {
+    const double z = surface.position(x[c], y[c])[2];
+    if (h[c] > 0) z_top = std::max(z_top, z + h[c] * std::cos(surface.inclination(x[c], y[c])));
     z_low = std::min(z_low, z);
-    h_max = std::max(h_max, h);
+    h_max = std::max(h_max, h[c]);
   }
-  const double g = s.config().gravity;
+  const double g = config.gravity;
   return std::sqrt(2 * g * (z_top - z_low)) + 2 * std::sqrt(k_max * g * h_max);
+}
+// On the SMPM nodes.
+inline double release_speed_bound(const shallow::smpm::SpectralSolver& s, double k_max) {
+  return release_speed_bound(s.config(), k_max, s.node_x(), s.node_y(), s.depth());
+}
+// On the finite-volume cell centres.
+inline double release_speed_bound(const shallow::fv::FiniteVolumeSolver& s, double k_max) {
+  std::vector<double> x(s.depth().size()), y(s.depth().size());
+  for (int j = 0; j < s.cells_y(); ++j) {
+    for (int i = 0; i < s.cells_x(); ++i) {
+      x[j * s.cells_x() + i] = s.cell_x(i);
+      y[j * s.cells_x() + i] = s.cell_y(j);
+    }
+  }
+  return release_speed_bound(s.config(), k_max, x, y, s.depth());
 }
 
 inline double min_of(const std::vector<double>& a) {

@@ -143,24 +143,30 @@ TEST(FvDamBreak2D, CylinderCollapseKeepsItsSymmetry) {
   EXPECT_GT(diagnostic(s, "front_x"), 0.25);  // it did collapse outward
 }
 
+// With the regularised k explicit and implicit (whose conjugate gradients sum per row).
 TEST(FvDamBreak2D, BitwiseIdenticalForOneAndTwoThreads) {
   const int saved = omp_get_max_threads();
-  std::vector<double> h[2], hu[2], hv[2];
-  runtime::Diagnostics d[2];
-  for (int t = 0; t < 2; ++t) {
-    omp_set_num_threads(t + 1);
-    shallow::fv::FiniteVolumeSolver s(cylinder_config(40, shallow::EarthPressureMode::regularised));
-    run_to(s, 0.15);
-    h[t] = s.depth();
-    hu[t] = s.momentum_x();
-    hv[t] = s.momentum_y();
-    d[t] = s.diagnostics();
+  for (bool implicit : {false, true}) {
+    SCOPED_TRACE(implicit);
+    std::vector<double> h[2], hu[2], hv[2];
+    runtime::Diagnostics d[2];
+    for (int t = 0; t < 2; ++t) {
+      omp_set_num_threads(t + 1);
+      shallow::Config c = cylinder_config(40, shallow::EarthPressureMode::regularised);
+      c.earth_pressure.implicit = implicit;
+      shallow::fv::FiniteVolumeSolver s(c);
+      run_to(s, 0.15);
+      h[t] = s.depth();
+      hu[t] = s.momentum_x();
+      hv[t] = s.momentum_y();
+      d[t] = s.diagnostics();
+    }
+    EXPECT_EQ(h[0], h[1]);
+    EXPECT_EQ(hu[0], hu[1]);
+    EXPECT_EQ(hv[0], hv[1]);
+    EXPECT_EQ(d[0], d[1]);  // diagnostics sum per row, then rows in order
   }
   omp_set_num_threads(saved);
-  EXPECT_EQ(h[0], h[1]);
-  EXPECT_EQ(hu[0], hu[1]);
-  EXPECT_EQ(hv[0], hv[1]);
-  EXPECT_EQ(d[0], d[1]);  // diagnostics sum per row, then rows in order
 }
 
 }  // namespace

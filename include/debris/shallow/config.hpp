@@ -18,8 +18,9 @@ struct EarthPressureConfig {
   double divergence_scale = 0.0;     // eps_div (1/s); > 0
   bool hydrostatic_at_rest = false;  // k = 1 where |u| < speed_at_rest
   double speed_at_rest = 0.0;        // u_eps (m/s)
-  // The regularised k(div) linearly implicit (SMPM only: smpm/implicit_pressure.hpp), without
-  // the explicit viscous time-step limit. A scenario defaults it to true for SMPM.
+  // The regularised k(div) linearly implicit (smpm/implicit_pressure.hpp,
+  // fv/implicit_pressure.hpp), without the explicit viscous time-step limit. A scenario
+  // defaults it to true.
   bool implicit = false;
   // Its conjugate gradients stop at this preconditioned residual, relative to the right-hand
   // side's: the correction's own error, well below the scheme's first-order error in time.

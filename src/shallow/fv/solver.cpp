@@ -18,6 +18,10 @@
 namespace debris::shallow::fv {
 namespace {
 
+// The implicit k(div) correction's iteration cap, beyond which the step fails with a named
+// error.
+constexpr int kPressureMaxIterations = 5000;
+
 [[noreturn]] void invalid(const std::string& what) {
   throw std::invalid_argument("shallow finite-volume solver: " + what);
 }
@@ -26,9 +30,6 @@ const Config& validated(const Config& c) {
   const GridConfig& g = c.grid;
   if (g.cells_x < 1 || g.cells_y < 1) invalid("cells_x and cells_y must be >= 1");
   check_common(c, "shallow finite-volume solver");
-  if (c.earth_pressure.mode == EarthPressureMode::regularised && c.earth_pressure.implicit) {
-    invalid("earth_pressure.implicit: the finite-volume solver treats k(div) explicitly only");
-  }
   return c;
 }
 
@@ -138,6 +139,15 @@ FiniteVolumeSolver::FiniteVolumeSolver(const Config& config)
       a->assign(size, 0.0);
     }
   }
+  if (config_.earth_pressure.implicit && earth_pressure_.mode() == EarthPressureMode::regularised) {
+    implicit_ =
+        std::make_unique<ImplicitPressure>(CellGrid{nx_, ny_, dx_, dy_, config_.boundaries});
+    for (std::vector<double>* a :
+         {&div_n_, &k_frozen_, &slope_n_, &a_, &w_x_, &w_y_, &z_x_, &z_y_}) {
+      a->assign(n, 0.0);
+    }
+    fixed_.assign(n, 0);
+  }
 }
 
 std::string FiniteVolumeSolver::summary() const {
@@ -232,6 +242,10 @@ void FiniteVolumeSolver::compute_slopes_and_k(const Conserved& q) {
       set_slopes(slope_y_, c, s, n, wet && wet_s && wet_n);
       if (!wet) {
         k_[c] = EarthPressure::dry_value;  // dry nodes take k = 1 (section 2)
+        continue;
+      }
+      if (freeze_k_) {
+        k_[c] = k_frozen_[c];  // k^n - c^n div^n (implicit k(div))
         continue;
       }
       double div = 0;
@@ -420,18 +434,70 @@ double FiniteVolumeSolver::substep(const Conserved& from, Conserved& to, double 
 
 void FiniteVolumeSolver::advance(double dt) {
   // SSP-RK2 (Heun), section 5: stage 1 writes q1 into stage_, the final stage writes q^{n+1}.
+  if (implicit_) freeze_earth_pressure();
   const double rate_first = substep<Stage::first>(state_, stage_, dt);
   const double rate_final = substep<Stage::final>(stage_, state_, dt);
+  if (implicit_) correct_earth_pressure(dt);
   outflow_ += 0.5 * dt * (rate_first + rate_final);
   time_ += dt;
   ++steps_;
+}
+
+void FiniteVolumeSolver::freeze_earth_pressure() {
+  const long n = static_cast<long>(state_.h.size());
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < n; ++c) {
+    const double h = state_.h[c];
+    const bool wet = h >= h_dry_ && h > 0;
+    w_x_[c] = wet ? state_.hu[c] / h : 0.0;  // u^n, 0 where dry (section 4.4)
+    w_y_[c] = wet ? state_.hv[c] / h : 0.0;
+  }
+  cell_divergence(implicit_->grid(), w_x_.data(), w_y_.data(), div_n_.data());
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < n; ++c) {
+    const double div = div_n_[c];
+    // The stages take k(div^n) - c^n div^n with the chord c^n = (k(div^n) - k(0)) / div^n,
+    // i.e. k(0); the correction adds c^n div^{n+1} (implicit_pressure.hpp). Dry cells: k = 1.
+    const double speed = std::hypot(w_x_[c], w_y_[c]);
+    slope_n_[c] = -earth_pressure_.chord_slope(div, speed);
+    k_frozen_[c] = earth_pressure_.coefficient(div, speed) + slope_n_[c] * div;
+  }
+  freeze_k_ = true;
+}
+
+void FiniteVolumeSolver::correct_earth_pressure(double dt) {
+  freeze_k_ = false;
+  const long n = static_cast<long>(state_.h.size());
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < n; ++c) {
+    const double h = state_.h[c];
+    fixed_[c] = !(h >= h_dry_ && h > 0);           // dry cells keep u = 0
+    w_x_[c] = fixed_[c] ? 0.0 : state_.hu[c] / h;  // u**
+    w_y_[c] = fixed_[c] ? 0.0 : state_.hv[c] / h;
+    a_[c] = fixed_[c] ? 0.0 : 0.5 * g_z_[c] * h * h * slope_n_[c];  // A = g_z h^2 |c^n| / 2
+  }
+  const CorrectionSolve solve = implicit_->solve(state_.h, a_, fixed_, w_x_.data(), w_y_.data(), dt,
+                                                 config_.earth_pressure.implicit_tolerance,
+                                                 kPressureMaxIterations, z_x_.data(), z_y_.data());
+  if (!solve.converged) {
+    throw std::runtime_error(
+        "finite-volume solver: the implicit earth-pressure correction did not converge in " +
+        std::to_string(kPressureMaxIterations) + " iterations (relative residual " +
+        std::to_string(solve.residual) + ") at t = " + std::to_string(time_) + " s");
+  }
+  pressure_iterations_ = solve.iterations;
+#pragma omp parallel for schedule(static)
+  for (long c = 0; c < n; ++c) {
+    state_.hu[c] += state_.h[c] * z_x_[c];  // h u^{n+1} = h (u** + z)
+    state_.hv[c] += state_.h[c] * z_y_[c];
+  }
 }
 
 double FiniteVolumeSolver::stable_time_step() const {
   // dt = C / max over wet cells (lambda_x/dx + lambda_y/dy), k = k_max (section 5), capped by
   // the viscous limit of a smooth k(div) (shallow/time_step.hpp).
   const double k = earth_pressure_.k_max();
-  const double slope = earth_pressure_.max_divergence_slope();
+  const double slope = implicit_ ? 0.0 : earth_pressure_.max_divergence_slope();
   const double inverse_spacing2 = 1.0 / (dx_ * dx_) + (ny_ > 1 ? 1.0 / (dy_ * dy_) : 0.0);
   const int n = nx_ * ny_;
   double rate = 0, viscous_rate = 0;
@@ -496,6 +562,7 @@ runtime::Diagnostics FiniteVolumeSolver::diagnostics() const {
           {"max_depth", max_depth},
           {"max_speed", std::sqrt(max_speed2)},
           {"kinetic_energy", 0.5 * config_.density * sum_ke * area},
+          {"pressure_iterations", static_cast<double>(pressure_iterations_)},
           {"front_x", front}};
 }
 

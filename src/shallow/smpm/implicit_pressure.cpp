@@ -155,9 +155,8 @@ void central_gradient(const OperatorGrid& grid, const double* p, double* g_x, do
 
 ImplicitPressure::ImplicitPressure(OperatorGrid grid) : grid_(std::move(grid)) {
   const std::size_t n = grid_.area->size();
-  for (std::vector<double>* v : {&div_, &r_x_, &r_y_, &p_x_, &p_y_, &q_x_, &q_y_, &s_x_, &s_y_}) {
-    v->assign(n, 0.0);
-  }
+  div_.assign(n, 0.0);
+  cg_.resize(n);
   partial_.assign(static_cast<std::size_t>(subdomain_count(grid_)), 0.0);
   const std::size_t n1 = static_cast<std::size_t>(grid_.basis->order + 1);
   line_inverse_x_.assign(static_cast<std::size_t>(subdomain_count(grid_)) * n1 * n1 * n1, 0.0);
@@ -316,55 +315,27 @@ CorrectionSolve ImplicitPressure::solve(const std::vector<double>& h, const std:
                                         int max_iterations, double* z_x, double* z_y) {
   const long n = static_cast<long>(h.size());
   const std::vector<double>& area = *grid_.area;
-  // r = M dt Grad(A Div w), the right-hand side with z_0 = 0.
-  grad_a_div(a, w_x, w_y, r_x_.data(), r_y_.data());
+  // b = M dt Grad(A Div w), the right-hand side (z = 0 at the fixed nodes).
+  grad_a_div(a, w_x, w_y, cg_.r_x.data(), cg_.r_y.data());
   line_blocks(h, a, fixed, dt);
 #pragma omp parallel for schedule(static)
   for (long c = 0; c < n; ++c) {
     const double scale = fixed[c] ? 0.0 : area[c] * dt;
-    r_x_[c] *= scale;
-    r_y_[c] *= scale;
-    z_x[c] = z_y[c] = 0.0;
+    cg_.r_x[c] *= scale;
+    cg_.r_y[c] *= scale;
   }
-  precondition(r_x_.data(), r_y_.data(), s_x_.data(), s_y_.data());
-#pragma omp parallel for schedule(static)
-  for (long c = 0; c < n; ++c) {
-    p_x_[c] = s_x_[c];
-    p_y_[c] = s_y_[c];
-  }
-  CorrectionSolve out;
-  double rs = dot(r_x_.data(), r_y_.data(), s_x_.data(), s_y_.data());
-  const double rs0 = rs;
-  if (!(rs0 > 0)) return out;  // nothing to correct
-  // Preconditioned conjugate gradients (Hestenes & Stiefel 1952; Saad 2003, algorithm 9.1).
-  out.converged = false;
-  for (out.iterations = 1; out.iterations <= max_iterations; ++out.iterations) {
-    apply(h, a, fixed, dt, p_x_.data(), p_y_.data(), q_x_.data(), q_y_.data());
-    const double alpha = rs / dot(p_x_.data(), p_y_.data(), q_x_.data(), q_y_.data());
-#pragma omp parallel for schedule(static)
-    for (long c = 0; c < n; ++c) {
-      z_x[c] += alpha * p_x_[c];
-      z_y[c] += alpha * p_y_[c];
-      r_x_[c] -= alpha * q_x_[c];
-      r_y_[c] -= alpha * q_y_[c];
-    }
-    precondition(r_x_.data(), r_y_.data(), s_x_.data(), s_y_.data());
-    const double rs_next = dot(r_x_.data(), r_y_.data(), s_x_.data(), s_y_.data());
-    out.residual = std::sqrt(rs_next / rs0);
-    if (out.residual <= tolerance) {
-      out.converged = true;
-      break;
-    }
-    const double beta = rs_next / rs;
-    rs = rs_next;
-#pragma omp parallel for schedule(static)
-    for (long c = 0; c < n; ++c) {
-      p_x_[c] = s_x_[c] + beta * p_x_[c];
-      p_y_[c] = s_y_[c] + beta * p_y_[c];
-    }
-  }
-  if (!out.converged) out.iterations = max_iterations;
-  return out;
+  return conjugate_gradient(
+      n,
+      [&](const double* p_x, const double* p_y, double* q_x, double* q_y) {
+        apply(h, a, fixed, dt, p_x, p_y, q_x, q_y);
+      },
+      [&](const double* r_x, const double* r_y, double* s_x, double* s_y) {
+        precondition(r_x, r_y, s_x, s_y);
+      },
+      [&](const double* x_x, const double* x_y, const double* y_x, const double* y_y) {
+        return dot(x_x, x_y, y_x, y_y);
+      },
+      tolerance, max_iterations, cg_, z_x, z_y);
 }
 
 }  // namespace debris::shallow::smpm

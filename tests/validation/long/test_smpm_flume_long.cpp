@@ -1,11 +1,11 @@
 // Long validation: the Denlinger & Iverson flume at the dissertation's resolution
 // (physics/depth-integrated.md sections 6, 8): SMPM N = 8 on 108 x 18 subdomains (157,464
 // nodes) to 1.5 s, slip / no-slip side walls x constant / regularised k, and a beta sweep;
-// compared with the HLLC finite-volume solver on 972 x 162 cells (the same unknowns; at k = 1
-// for the regularised variants, whose k(div) SMPM treats implicitly and HLLC only explicitly).
-// Prints the centroid trajectory, the front and the width-averaged depth profiles at
-// t = 0.10, 0.32, 0.53, 0.93, 1.50 s. Label `long`. DEBRIS_FLUME_END_TIME=<s> shortens the
-// runs (a smoke test of the set-up).
+// compared with the HLLC finite-volume solver on 972 x 162 cells (the same unknowns; both treat
+// the regularised k(div) implicitly). Prints the centroid trajectory, the front and the
+// width-averaged depth profiles at t = 0.10, 0.32, 0.53, 0.93, 1.50 s. Label `long`.
+// DEBRIS_FLUME_END_TIME=<s> shortens the runs (a smoke test of the set-up);
+// DEBRIS_FLUME_SOLVER=smpm or fv runs one solver only.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -58,7 +58,7 @@ shallow::Config flume(const Variant& v) {
   c.smpm.shock_filter.enabled = shock && std::string(shock) == "1";
   c.earth_pressure.mode = v.mode;
   c.earth_pressure.divergence_scale = 0.086;  // section 6: 0.01 U_ref / L_ref
-  c.earth_pressure.implicit = true;           // SMPM only; the HLLC runs keep k = 1 (below)
+  c.earth_pressure.implicit = true;
   c.beta = v.beta;
   return c;
 }
@@ -105,7 +105,11 @@ void print_state(const char* solver, const runtime::Simulation& s) {
       diagnostic(s, "mass"), s.step_count());
 }
 
-void print_profiles(const std::vector<double>& a, const std::vector<double>& b) {
+// The two profiles side by side; a solver that did not run gives an empty one (printed as 0).
+void print_profiles(std::vector<double> a, std::vector<double> b) {
+  const bool both = !a.empty() && !b.empty();
+  a.resize(kProfilePoints, 0.0);
+  b.resize(kProfilePoints, 0.0);
   double num = 0, den = 0;
   std::printf("  x (m)   h_smpm (m)   h_fv (m)\n");
   for (int k = 0; k < kProfilePoints; ++k) {
@@ -113,20 +117,18 @@ void print_profiles(const std::vector<double>& a, const std::vector<double>& b) 
     num += (a[k] - b[k]) * (a[k] - b[k]);
     den += b[k] * b[k];
   }
-  std::printf("  E_2(SMPM vs FV) = %.3e\n", den > 0 ? std::sqrt(num / den) : 0.0);
+  if (both) std::printf("  E_2(SMPM vs FV) = %.3e\n", den > 0 ? std::sqrt(num / den) : 0.0);
+}
+
+// Which solvers to run: both by default, DEBRIS_FLUME_SOLVER=smpm or fv for one.
+bool runs(const char* solver) {
+  const char* env = std::getenv("DEBRIS_FLUME_SOLVER");
+  return !env || std::string(env) == solver;
 }
 
 void run_variant(const Variant& v) {
   const shallow::Config config = flume(v);
   shallow::smpm::SpectralSolver s(config);
-  // HLLC treats the regularised k explicitly only: its k(div) viscosity limits dt to ~2e-7 s
-  // on 972 x 162 cells (7e6 steps to 1.5 s). The regularised SMPM runs are therefore compared
-  // with the HLLC run of the same walls at constant k = 1.
-  shallow::Config fv_config = config;
-  if (v.mode == EarthPressureMode::regularised) {
-    fv_config.earth_pressure.mode = EarthPressureMode::constant;
-    fv_config.earth_pressure.implicit = false;
-  }
   const double t_end = end_time();
   const double dt0 = s.stable_time_step();
   std::printf("flume %s: %s, first dt %.3e s (~%.0f steps to %.2f s)\n", v.label.c_str(),
@@ -136,8 +138,10 @@ void run_variant(const Variant& v) {
     // 1.5 s) makes the run infeasible; see the report.
     GTEST_SKIP() << "first dt " << dt0 << " s: more than 1e5 steps (viscous limit of k(div))";
   }
-  shallow::fv::FiniteVolumeSolver fv(fv_config);
-  long pressure_iterations = 0;
+  const bool smpm = runs("smpm"), finite_volume = runs("fv");
+  shallow::fv::FiniteVolumeSolver fv(config);
+  long pressure_iterations = 0, fv_iterations = 0;
+  double fv_max_speed = 0, fv_min_h = 0;
   const double v0 = s.volume(), fv0 = fv.volume();
   const double speed_bound = release_speed_bound(s, s.earth_pressure().k_max());
   double worst = 0, min_h = 0, max_speed = 0, min_dt = dt0;
@@ -149,31 +153,53 @@ void run_variant(const Variant& v) {
   }
   if (times.empty() || times.back() < t_end - 1e-12) times.push_back(t_end);
   for (double t : times) {
-    run_sim_to(s, t, [&] {
-      worst = std::max(worst, std::abs(s.volume() - v0) / v0);
-      min_h = std::min(min_h, min_of(s.depth()));
-      max_speed = std::max(max_speed, diagnostic(s, "max_speed"));
-      if (s.time() < t * (1 - 1e-14)) min_dt = std::min(min_dt, s.time() - previous_time);
-      previous_time = s.time();
-      shocked_steps += s.shock_filtered_count() > 0;
-      blended_steps += s.subcell_blended_count() > 0;
-      pressure_iterations += s.pressure_iterations();
-    });
-    run_sim_to(fv, t);
-    print_state("SMPM", s);
-    print_state("FV  ", fv);
-    print_profiles(profile(s), profile(fv));
+    if (smpm)
+      run_sim_to(s, t, [&] {
+        worst = std::max(worst, std::abs(s.volume() - v0) / v0);
+        min_h = std::min(min_h, min_of(s.depth()));
+        max_speed = std::max(max_speed, diagnostic(s, "max_speed"));
+        if (s.time() < t * (1 - 1e-14)) min_dt = std::min(min_dt, s.time() - previous_time);
+        previous_time = s.time();
+        shocked_steps += s.shock_filtered_count() > 0;
+        blended_steps += s.subcell_blended_count() > 0;
+        pressure_iterations += s.pressure_iterations();
+      });
+    if (finite_volume) {
+      run_sim_to(fv, t, [&] {
+        fv_max_speed = std::max(fv_max_speed, diagnostic(fv, "max_speed"));
+        fv_min_h = std::min(fv_min_h, min_of(fv.depth()));
+        fv_iterations += fv.pressure_iterations();
+      });
+    }
+    if (smpm) print_state("SMPM", s);
+    if (finite_volume) print_state("FV  ", fv);
+    print_profiles(smpm ? profile(s) : std::vector<double>{},
+                   finite_volume ? profile(fv) : std::vector<double>{});
   }
   std::printf("  SMPM max relative mass error %.2e, FV %.2e, SMPM negative means %ld\n", worst,
               std::abs(fv.volume() - fv0) / fv0, s.negative_mean_count());
-  std::printf(
-      "  SMPM max speed %.3f m/s (release bound %.3f), dt min %.3e s (first %.3e), steps with "
-      "the shock filter firing %ld of %ld, with subcell blending %ld\n",
-      max_speed, speed_bound, min_dt, dt0, shocked_steps, s.step_count(), blended_steps);
-  if (s.implicit_earth_pressure()) {
+  if (smpm) {
+    std::printf(
+        "  SMPM max speed %.3f m/s (release bound %.3f), dt min %.3e s (first %.3e), steps with "
+        "the shock filter firing %ld of %ld, with subcell blending %ld\n",
+        max_speed, speed_bound, min_dt, dt0, shocked_steps, s.step_count(), blended_steps);
+  }
+  if (s.implicit_earth_pressure() && smpm) {
     std::printf("  SMPM implicit k(div): %.1f conjugate-gradient iterations per step\n",
                 static_cast<double>(pressure_iterations) / static_cast<double>(s.step_count()));
   }
+  if (finite_volume) {
+    std::printf("  FV max speed %.3f m/s, %ld steps", fv_max_speed, fv.step_count());
+    if (fv.implicit_earth_pressure()) {
+      std::printf(", implicit k(div): %.1f conjugate-gradient iterations per step",
+                  static_cast<double>(fv_iterations) / static_cast<double>(fv.step_count()));
+    }
+    std::printf("\n");
+    ASSERT_TRUE(fv.state_is_finite());
+    EXPECT_GE(fv_min_h, 0.0);
+    EXPECT_LE(std::abs(fv.volume() - fv0) / fv0, 1e-12);
+  }
+  if (!smpm) return;
   ASSERT_TRUE(s.state_is_finite());
   EXPECT_GE(min_h, 0.0);
   EXPECT_LE(worst, 1e-12);

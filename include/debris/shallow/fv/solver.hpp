@@ -3,12 +3,14 @@
 // (physics/depth-integrated.md sections 1-3 and 5): MUSCL reconstruction, hydrostatic
 // reconstruction for bed elevations (Audusse et al. 2004), limited Coulomb friction and
 // SSP-RK2 (Heun) time stepping.
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "debris/runtime/simulation.hpp"
 #include "debris/shallow/config.hpp"
 #include "debris/shallow/earth_pressure.hpp"
+#include "debris/shallow/fv/implicit_pressure.hpp"
 
 namespace debris::shallow::fv {
 
@@ -29,6 +31,7 @@ class FiniteVolumeSolver final : public runtime::Simulation {
   void load_state(const io::CheckpointReader& in) override;
   bool state_is_finite() const override;
 
+  const Config& config() const { return config_; }
   int cells_x() const { return nx_; }
   int cells_y() const { return ny_; }
   double dx() const { return dx_; }
@@ -46,6 +49,10 @@ class FiniteVolumeSolver final : public runtime::Simulation {
   double volume() const;
   double outflow_volume() const { return outflow_; }
   const EarthPressure& earth_pressure() const { return earth_pressure_; }
+  // Whether k(div) is treated linearly implicitly (fv/implicit_pressure.hpp), and the conjugate
+  // gradient iterations of the last step's correction.
+  bool implicit_earth_pressure() const { return implicit_ != nullptr; }
+  int pressure_iterations() const { return pressure_iterations_; }
 
  private:
   struct Conserved {
@@ -86,6 +93,10 @@ class FiniteVolumeSolver final : public runtime::Simulation {
   double bed_source(const Conserved& q, const Slopes& s, int c, double inv_d) const;
   template <Stage S>
   double substep(const Conserved& from, Conserved& to, double dt);
+  // The implicit k(div): the chord about div = 0 frozen from q^n for the stages, then the
+  // velocity correction after them (fv/implicit_pressure.hpp).
+  void freeze_earth_pressure();
+  void correct_earth_pressure(double dt);
 
   // Configuration.
   Config config_;
@@ -106,6 +117,13 @@ class FiniteVolumeSolver final : public runtime::Simulation {
   FaceFluxes flux_x_, flux_y_;
   std::vector<double> rate_h_, rate_hu_, rate_hv_, impulse_;  // stage-1 L(q^n) and Pi^n
 
+  // The implicit k(div): its solver (null when explicit), k^n - c^n div^n for the stages
+  // (k_frozen_), c^n (slope_n_), A, u**, z and the dry cells held fixed.
+  std::unique_ptr<ImplicitPressure> implicit_;
+  bool freeze_k_ = false;
+  std::vector<double> div_n_, k_frozen_, slope_n_, a_, w_x_, w_y_, z_x_, z_y_;
+  std::vector<unsigned char> fixed_;
+  int pressure_iterations_ = 0;
   double time_ = 0;
   long steps_ = 0;
   double outflow_ = 0;

@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "debris/shallow/config.hpp"
+#include "debris/shallow/conjugate_gradient.hpp"
 #include "debris/shallow/smpm/lgl.hpp"
 
 namespace debris::shallow::smpm {
@@ -57,13 +58,6 @@ void central_divergence(const OperatorGrid& grid, const double* u_x, const doubl
                         double* div);
 // (g_x, g_y) = Grad(p) at every node.
 void central_gradient(const OperatorGrid& grid, const double* p, double* g_x, double* g_y);
-
-// Outcome of one correction solve.
-struct CorrectionSolve {
-  int iterations = 0;
-  double residual = 0;  // final preconditioned residual norm relative to the initial one
-  bool converged = true;
-};
 
 class ImplicitPressure {
  public:
@@ -98,7 +92,8 @@ class ImplicitPressure {
   double dot(const double* x_x, const double* x_y, const double* y_x, const double* y_y);
 
   OperatorGrid grid_;
-  std::vector<double> div_, r_x_, r_y_, p_x_, p_y_, q_x_, q_y_, s_x_, s_y_;
+  std::vector<double> div_;
+  ConjugateGradientWork cg_;
   std::vector<double> partial_, line_inverse_x_, line_inverse_y_;
 };
 
