@@ -2,6 +2,7 @@
 // Shared set-up for the SMPM validation tests (the finite-volume helpers plus SMPM specifics).
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <vector>
@@ -125,6 +126,29 @@ inline double release_speed_bound(const shallow::fv::FiniteVolumeSolver& s, doub
     }
   }
   return release_speed_bound(s.config(), k_max, x, y, s.depth());
+}
+
+// The large-mode check of the implicit k(div) tests: runs s (its mode already set) to t_end, by
+// its own step when explicit (the reference, whose h u is stored in `reference`) or at the fixed
+// dt when implicit, and returns max |h u - h u_reference| / (h0 u0) at the end.
+template <class Solver>
+double large_mode_gap(Solver& s, bool implicit, double dt, double t_end, double h0, double u0,
+                      std::vector<double>& reference, const char* label) {
+  if (implicit) {
+    run_fixed_dt(s, t_end, dt);
+  } else {
+    run_sim_to(s, t_end);
+    reference = s.momentum_x();
+  }
+  double worst = 0;
+  for (std::size_t n = 0; n < reference.size(); ++n) {
+    worst = std::max(worst, std::abs(s.momentum_x()[n] - reference[n]) / (h0 * u0));
+  }
+  std::printf(
+      "%s large mode, %s k(div): %ld steps to %.2f s, max |hu - hu_explicit| / (h0 u0) = "
+      "%.3e\n",
+      label, implicit ? "implicit" : "explicit", s.step_count(), s.time(), worst);
+  return worst;
 }
 
 inline double min_of(const std::vector<double>& a) {

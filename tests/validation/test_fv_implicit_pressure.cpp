@@ -99,27 +99,14 @@ TEST(FvImplicitPressure, DampedModeFollowsTheLinearTheoryFarBeyondTheExplicitLim
 
 // The large mode u0 = 0.6 m/s (eps_div = 0.8 1/s) to 0.1 s: the explicit k(div) at its viscous
 // step against the implicit one at a fixed step, max |h u_implicit - h u_explicit| / (h0 u0).
-double large_mode_gap(bool implicit, double dt) {
+double gap_to_explicit(bool implicit, double dt) {
   constexpr double kLargeU0 = 0.6, kLargeEnd = 0.1;
   shallow::Config c = box(0.45, 0.8);
   c.earth_pressure.implicit = implicit;
   shallow::fv::FiniteVolumeSolver s(c);
   set_mode(s, kLargeU0);
-  if (implicit) {
-    while (s.time() < kLargeEnd * (1 - 1e-14)) s.advance(std::min(dt, kLargeEnd - s.time()));
-  } else {
-    run_to(s, kLargeEnd);
-  }
   static std::vector<double> reference;  // the explicit run's h u
-  if (!implicit) reference = s.momentum_x();
-  double worst = 0;
-  for (std::size_t n = 0; n < reference.size(); ++n) {
-    worst = std::max(worst, std::abs(s.momentum_x()[n] - reference[n]) / (kH0 * kLargeU0));
-  }
-  std::printf(
-      "FV large mode, %s k(div): %ld steps to %.2f s, max |hu - hu_explicit| / (h0 u0) = %.3e\n",
-      implicit ? "implicit" : "explicit", s.step_count(), s.time(), worst);
-  return worst;
+  return debris::test::large_mode_gap(s, implicit, dt, kLargeEnd, kH0, kLargeU0, reference, "FV");
 }
 
 TEST(FvImplicitPressure, LargeModeConvergesToTheExplicitKBelowItsLimit) {
@@ -128,9 +115,9 @@ TEST(FvImplicitPressure, LargeModeConvergesToTheExplicitKBelowItsLimit) {
   shallow::fv::FiniteVolumeSolver probe(explicit_config);
   set_mode(probe, 0.6);
   const double explicit_dt = probe.stable_time_step();  // the k(div) viscous limit
-  large_mode_gap(false, 0.0);
-  const double half = large_mode_gap(true, 0.5 * explicit_dt);
-  const double far = large_mode_gap(true, 20 * explicit_dt);
+  gap_to_explicit(false, 0.0);
+  const double half = gap_to_explicit(true, 0.5 * explicit_dt);
+  const double far = gap_to_explicit(true, 20 * explicit_dt);
   // Measured 1.25e-3 at half the limit, the rest being the two divergences (central velocity
   // differences in the correction, (d(hu) - u dh) / h in the explicit k), and 1.28e-3 at 20
   // times it; without the correction 0.36.

@@ -103,27 +103,14 @@ TEST(SmpmImplicitPressure, DampedModeFollowsTheLinearTheoryFarBeyondTheExplicitL
 // The large mode u0 = 0.6 m/s (Froude 0.86, |div| <= 1.9 1/s against eps_div = 0.8 1/s) to
 // 0.1 s: the explicit k(div) at its viscous step against the implicit one at a fixed step,
 // max |h u_implicit - h u_explicit| / (h0 u0) at the end.
-double large_mode_gap(bool implicit, double dt) {
+double gap_to_explicit(bool implicit, double dt) {
   constexpr double kLargeU0 = 0.6, kLargeEnd = 0.1;
   shallow::Config c = box(0.45, 0.8);
   c.earth_pressure.implicit = implicit;
   shallow::smpm::SpectralSolver s(c);
   set_mode(s, kLargeU0);
-  if (implicit) {
-    debris::test::run_fixed_dt(s, kLargeEnd, dt);
-  } else {
-    run_sim_to(s, kLargeEnd);
-  }
   static std::vector<double> reference;  // the explicit run's h u
-  if (!implicit) reference = s.momentum_x();
-  double worst = 0;
-  for (std::size_t n = 0; n < reference.size(); ++n) {
-    worst = std::max(worst, std::abs(s.momentum_x()[n] - reference[n]) / (kH0 * kLargeU0));
-  }
-  std::printf(
-      "large mode, %s k(div): %ld steps to %.2f s, max |hu - hu_explicit| / (h0 u0) = %.3e\n",
-      implicit ? "implicit" : "explicit", s.step_count(), s.time(), worst);
-  return worst;
+  return debris::test::large_mode_gap(s, implicit, dt, kLargeEnd, kH0, kLargeU0, reference, "SMPM");
 }
 
 TEST(SmpmImplicitPressure, LargeModeConvergesToTheExplicitKBelowItsLimit) {
@@ -132,14 +119,14 @@ TEST(SmpmImplicitPressure, LargeModeConvergesToTheExplicitKBelowItsLimit) {
   shallow::smpm::SpectralSolver probe(explicit_config);
   set_mode(probe, 0.6);
   const double explicit_dt = probe.stable_time_step();  // the k(div) viscous limit, 1.5e-5 s
-  large_mode_gap(false, 0.0);
+  gap_to_explicit(false, 0.0);
   // Measured 7.6e-4 at half the limit, the rest being the two divergences (central for the
   // correction, strong form in the explicit stages), and 8.4e-4 at 20 times it. With the
   // tangent k'(div^n) in place of the chord (implicit_pressure.hpp) the latter was 3.6e-3 or
   // 8.9e-3 (two nearby solutions as the CG tolerance varied); with the correction left out
   // the gap is 0.13.
-  const double half = large_mode_gap(true, 0.5 * explicit_dt);
-  const double far = large_mode_gap(true, 20 * explicit_dt);
+  const double half = gap_to_explicit(true, 0.5 * explicit_dt);
+  const double far = gap_to_explicit(true, 20 * explicit_dt);
   EXPECT_LT(half, 1e-3);
   EXPECT_LT(far, 1.5e-3);
 }
