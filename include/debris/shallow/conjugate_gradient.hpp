@@ -3,6 +3,8 @@
 // shallow solvers (smpm/implicit_pressure.hpp, fv/implicit_pressure.hpp): a symmetric positive
 // definite system on two-component node or cell vectors (x and y velocity corrections).
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace debris::shallow {
@@ -13,6 +15,19 @@ struct CorrectionSolve {
   double residual = 0;  // final preconditioned residual norm relative to the initial one
   bool converged = true;
 };
+
+// The implicit k(div) corrections' iteration cap, beyond which the step fails with a named error.
+constexpr int kCorrectionMaxIterations = 5000;
+
+// Throws std::runtime_error naming the solver, the residual and the time t if `solve` did not
+// converge.
+inline void require_converged(const CorrectionSolve& solve, const std::string& solver, double t) {
+  if (solve.converged) return;
+  throw std::runtime_error(
+      solver + ": the implicit earth-pressure correction did not converge in " +
+      std::to_string(kCorrectionMaxIterations) + " iterations (relative residual " +
+      std::to_string(solve.residual) + ") at t = " + std::to_string(t) + " s");
+}
 
 // The work vectors of conjugate_gradient, n values per component.
 struct ConjugateGradientWork {

@@ -18,10 +18,6 @@
 namespace debris::shallow::fv {
 namespace {
 
-// The implicit k(div) correction's iteration cap, beyond which the step fails with a named
-// error.
-constexpr int kPressureMaxIterations = 5000;
-
 [[noreturn]] void invalid(const std::string& what) {
   throw std::invalid_argument("shallow finite-volume solver: " + what);
 }
@@ -476,15 +472,10 @@ void FiniteVolumeSolver::correct_earth_pressure(double dt) {
     w_y_[c] = fixed_[c] ? 0.0 : state_.hv[c] / h;
     a_[c] = fixed_[c] ? 0.0 : 0.5 * g_z_[c] * h * h * slope_n_[c];  // A = g_z h^2 |c^n| / 2
   }
-  const CorrectionSolve solve = implicit_->solve(state_.h, a_, fixed_, w_x_.data(), w_y_.data(), dt,
-                                                 config_.earth_pressure.implicit_tolerance,
-                                                 kPressureMaxIterations, z_x_.data(), z_y_.data());
-  if (!solve.converged) {
-    throw std::runtime_error(
-        "finite-volume solver: the implicit earth-pressure correction did not converge in " +
-        std::to_string(kPressureMaxIterations) + " iterations (relative residual " +
-        std::to_string(solve.residual) + ") at t = " + std::to_string(time_) + " s");
-  }
+  const CorrectionSolve solve = implicit_->solve(
+      state_.h, a_, fixed_, w_x_.data(), w_y_.data(), dt, config_.earth_pressure.implicit_tolerance,
+      kCorrectionMaxIterations, z_x_.data(), z_y_.data());
+  require_converged(solve, "finite-volume solver", time_);
   pressure_iterations_ = solve.iterations;
 #pragma omp parallel for schedule(static)
   for (long c = 0; c < n; ++c) {

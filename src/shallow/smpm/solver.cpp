@@ -85,10 +85,6 @@ constexpr std::array<std::pair<double, double>, 3> kRk3 = {
 constexpr double kDesingularisationDepth = 30.0;
 constexpr double kDesingularisationFraction = 3e-4;
 
-// The implicit k(div) correction's iteration cap, beyond which the step fails with a named
-// error.
-constexpr int kPressureMaxIterations = 5000;
-
 }  // namespace
 
 SpectralSolver::SpectralSolver(const Config& config)
@@ -719,15 +715,10 @@ void SpectralSolver::correct_earth_pressure(double dt) {
     a_[c] = fixed_[c] ? 0.0 : 0.5 * g_z_[c] * h * h * slope_n_[c];  // A = g_z h^2 |c^n| / 2
   }
   // h u^{n+1} - dt Grad(A Div u^{n+1}) = h u**: z = u^{n+1} - u** (implicit_pressure.hpp).
-  const CorrectionSolve solve = implicit_->solve(state_.h, a_, fixed_, w_x_.data(), w_y_.data(), dt,
-                                                 config_.earth_pressure.implicit_tolerance,
-                                                 kPressureMaxIterations, z_x_.data(), z_y_.data());
-  if (!solve.converged) {
-    throw std::runtime_error("SMPM: the implicit earth-pressure correction did not converge in " +
-                             std::to_string(kPressureMaxIterations) +
-                             " iterations (relative residual " + std::to_string(solve.residual) +
-                             ") at t = " + std::to_string(time_) + " s");
-  }
+  const CorrectionSolve solve = implicit_->solve(
+      state_.h, a_, fixed_, w_x_.data(), w_y_.data(), dt, config_.earth_pressure.implicit_tolerance,
+      kCorrectionMaxIterations, z_x_.data(), z_y_.data());
+  require_converged(solve, "SMPM", time_);
   pressure_iterations_ = solve.iterations;
   // The stages' friction acted on velocities without this correction: first-order splitting,
   // whose error dominates the k(div) part's on the coarse flume's release (centroid shift at
