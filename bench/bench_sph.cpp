@@ -77,6 +77,7 @@ void force_evaluation(benchmark::State& state, bool boulders) {
   long pairs = 0;
   for (auto _ : state) {
     s.evaluate_forces();
+    if (boulders) benchmark::DoNotOptimize(s.boulder_sph_force().data());  // the reactions
     pairs += s.last_pair_count();
   }
   state.counters["PIPS"] =

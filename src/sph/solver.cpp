@@ -324,13 +324,28 @@ void ParticleSolver::evaluate_forces() {
                      backstop_dt_, plate_loads_);
   }
   force_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (dem_) {
-    // The SPH loads on the boulders: the reactions of their marker pairs (section 10.1).
-    std::vector<double> fx, fy, fz;
-    marker_reactions(grid_, fluid_, fluid_cells_, body_cells, force_parameters_, fx, fy, fz);
-    boulder_markers_.body_loads(fx, fy, fz, dem_->spheres().size(), boulder_force_,
-                                boulder_torque_);
-  }
+  boulder_loads_current_ = false;
+}
+
+void ParticleSolver::update_boulder_loads() const {
+  if (!dem_ || boulder_loads_current_) return;
+  // The SPH loads on the boulders: the reactions of their marker pairs (section 10.1).
+  const sph::MarkerSet& bodies = boulder_markers_.markers();
+  std::vector<double> fx, fy, fz;
+  marker_reactions(grid_, fluid_, fluid_cells_, {&bodies, &boulder_markers_.cells()},
+                   force_parameters_, fx, fy, fz);
+  boulder_markers_.body_loads(fx, fy, fz, dem_->spheres().size(), boulder_force_, boulder_torque_);
+  boulder_loads_current_ = true;
+}
+
+const std::vector<dem::Vec3>& ParticleSolver::boulder_sph_force() const {
+  update_boulder_loads();
+  return boulder_force_;
+}
+
+const std::vector<dem::Vec3>& ParticleSolver::boulder_sph_torque() const {
+  update_boulder_loads();
+  return boulder_torque_;
 }
 
 double ParticleSolver::max_speed() const {
@@ -394,6 +409,7 @@ void ParticleSolver::advance(double dt) {
   drift_ += half * speed_n;
   if (dem_) place_boulder_markers(half);  // X^{n+1/2} = X^n + dt/2 V^n (section 11)
   evaluate_forces();
+  update_boulder_loads();  // the half step's loads, which the DEM sub-steps hold
   if (config_.record_wall_impulse && markers_.size() > 0) {
     // The corrector moves the fluid with these loads: the walls' share, -dt sum_k f_k.
     std::vector<double> fx, fy, fz;
@@ -541,6 +557,7 @@ runtime::Diagnostics ParticleSolver::diagnostics() const {
   }
   if (dem_) {
     const dem::SphereSet& s = dem_->spheres();
+    update_boulder_loads();
     dem::Vec3 momentum{}, sph_force{};
     for (std::size_t b = 0; b < s.size(); ++b) {
       momentum += s.mass[b] * s.velocity[b];
@@ -628,6 +645,7 @@ std::vector<io::Gauge> ParticleSolver::gauges() const {
   if (dem_) {
     const dem::SphereSet& s = dem_->spheres();
     const std::vector<dem::Vec3> contact = dem_->contact_forces();
+    update_boulder_loads();
     for (std::size_t b = 0; b < s.size(); ++b) {
       const std::string name = "boulder_" + std::to_string(b);
       if (tracked_boulders_[b]) {
@@ -679,6 +697,7 @@ io::BodySet ParticleSolver::bodies() const {
   if (!dem_) return b;
   const dem::SphereSet& s = dem_->spheres();
   const std::size_t n = s.size();
+  update_boulder_loads();
   std::vector<double> velocity(3 * n), spin(3 * n), orientation(4 * n), force(3 * n), torque(3 * n);
   b.centres.resize(3 * n);
   for (std::size_t i = 0; i < n; ++i) {

@@ -78,11 +78,11 @@ class ParticleSolver final : public runtime::Simulation {
   const MarkerSet& markers() const { return markers_; }
   const GridGeometry& grid() const { return grid_; }
   // The boulders' DEM system (null without boulders), their markers, and the SPH force and
-  // torque on each boulder from the last force evaluation (section 10.1), one per sphere.
+  // torque on each boulder at the last force evaluation (section 10.1), one per sphere.
   const dem::DemSystem* boulders() const { return dem_.get(); }
   const coupling::BoulderMarkers& boulder_markers() const { return boulder_markers_; }
-  const std::vector<dem::Vec3>& boulder_sph_force() const { return boulder_force_; }
-  const std::vector<dem::Vec3>& boulder_sph_torque() const { return boulder_torque_; }
+  const std::vector<dem::Vec3>& boulder_sph_force() const;
+  const std::vector<dem::Vec3>& boulder_sph_torque() const;
   // With Config::record_wall_impulse: the impulse the walls have given the fluid (through their
   // markers, at the half step that moves it) and the boulders (through DEM contacts) so far.
   dem::Vec3 wall_impulse() const;
@@ -102,7 +102,8 @@ class ParticleSolver final : public runtime::Simulation {
   // Replace the fluid velocities (an initial velocity field); forces are re-evaluated.
   void set_velocity(const std::vector<double>& vx, const std::vector<double>& vy,
                     const std::vector<double>& vz);
-  // Benchmark hook: one force evaluation of the current state (EOS, markers, pair loop).
+  // Benchmark hook: one force evaluation of the current state (EOS, markers, pair loop); the
+  // boulders' loads follow when asked for (update_boulder_loads).
   void evaluate_forces();
 
  private:
@@ -123,6 +124,10 @@ class ParticleSolver final : public runtime::Simulation {
   // DEM sub-steps over dt with the SPH loads held (section 9.4); updates the boulders'
   // accelerations for the markers.
   void advance_boulders(double dt);
+  // The boulders' SPH loads at the last force evaluation, from the reactions on their markers
+  // (section 10.1), into boulder_force_ and boulder_torque_. Computed once per evaluation when
+  // first needed: by the DEM sub-steps at the half step, by the output at the end of a step.
+  void update_boulder_loads() const;
 
   Config config_;
   double h_;
@@ -139,7 +144,8 @@ class ParticleSolver final : public runtime::Simulation {
   std::vector<std::uint8_t> near_walls_;  // groups_near_markers of the wall markers
   std::unique_ptr<dem::DemSystem> dem_;
   coupling::BoulderMarkers boulder_markers_;
-  std::vector<dem::Vec3> boulder_force_, boulder_torque_;
+  mutable std::vector<dem::Vec3> boulder_force_, boulder_torque_;
+  mutable bool boulder_loads_current_ = false;
   std::vector<dem::Vec3> boulder_acceleration_, boulder_angular_acceleration_;
   long dem_steps_ = 0;
   dem::Vec3 fluid_wall_impulse_{};
