@@ -1,7 +1,8 @@
 // Accuracy per cost, SMPM against the HLLC finite-volume baseline (the figures):
 // wall time to t_end against the error, (1) on the smooth standing wave of the convergence
-// test (everywhere wet: SMPM converges spectrally), (2) on Ritter's dam break (a wet/dry front
-// limits both). One thread unless OMP_NUM_THREADS says otherwise. Prints two tables.
+// test (everywhere wet: SMPM converges spectrally), (2) on Ritter's dam break and (3) on the
+// parabolic cap on an incline (wet/dry fronts limit both). One thread unless OMP_NUM_THREADS
+// says otherwise. Prints three tables.
 #include <chrono>
 #include <cstdio>
 #include <functional>
@@ -112,10 +113,46 @@ void ritter() {
   }
 }
 
+// Relative L1 error of h against the parabolic cap at s = 2 (section 7.2): h = h_max (1 -
+// ((x - x_c) / L)^2)_+ with L = 2 L0, sampled at the solver's value locations.
+double cap_l1(const std::vector<double>& h, const std::vector<double>& x,
+              const std::vector<double>& weight) {
+  double err = 0, norm = 0;
+  for (size_t k = 0; k < h.size(); ++k) {
+    const double xi = (x[k] - kCapCentre2) / (2 * kCapL0);
+    const double exact = std::max(0.0, kCapDepth2 * (1.0 - xi * xi));
+    err += weight[k] * std::abs(h[k] - exact);
+    norm += weight[k] * exact;
+  }
+  return err / norm;
+}
+
+void parabolic_cap() {
+  std::printf(
+      "\nParabolic cap on a 35 degree incline to s = L/L0 = 2 (t = %.4f s): relative L1(h)\n",
+      kCapTime2);
+  std::printf("%-34s %10s %12s %12s\n", "run", "unknowns", "L1", "wall (s)");
+  for (int sub : {29, 58, 116}) {
+    shallow::smpm::SpectralSolver s(smpm_parabolic_cap(sub));
+    const double wall = timed_run(s, kCapTime2);
+    std::printf("SMPM N = 8, %3d subdomains          %10ld %12.3e %12.4f\n", sub, s.node_count(),
+                cap_l1(s.depth(), s.node_x(), s.node_area()), wall);
+  }
+  for (int cells : {290, 580, 1160, 2320, 4640}) {
+    shallow::fv::FiniteVolumeSolver s(fv_parabolic_cap(cells));
+    const double wall = timed_run(s, kCapTime2);
+    std::vector<double> x(cells), w(cells, s.dx());
+    for (int i = 0; i < cells; ++i) x[i] = s.cell_x(i);
+    std::printf("HLLC %5d cells                     %10d %12.3e %12.4f\n", cells, cells,
+                cap_l1(s.depth(), x, w), wall);
+  }
+}
+
 }  // namespace
 
 int main() {
   smooth_wave();
   ritter();
+  parabolic_cap();
   return 0;
 }

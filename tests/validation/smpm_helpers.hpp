@@ -7,6 +7,7 @@
 #include <limits>
 #include <vector>
 
+#include "debris/shallow/earth_pressure.hpp"
 #include "debris/shallow/fv/solver.hpp"
 #include "debris/shallow/smpm/lgl.hpp"
 #include "debris/shallow/smpm/solver.hpp"
@@ -44,6 +45,36 @@ inline shallow::Config flume_id2_config(int sub_x, int sub_y, shallow::BoundaryT
   c.boundaries.y_min = c.boundaries.y_max = side_walls;
   set_depth(c, [](double x, double) { return flume_id2_depth(x); });
   return c;
+}
+
+// The Savage-Hutter parabolic cap of section 7.2 on a 35 degree incline over [-1.2, 4.6] x
+// [0, 0.1] (1D: Sub_y = 1 or one cell across, slip side walls): phi_int 40, phi_bed 30 degrees,
+// k = k_act (the cap only extends), h = h0 (1 - x^2/L0^2)_+ about x_c0 = 0. Its edges x = +-1
+// lie on interfaces for 29, 58 or 116 subdomains.
+constexpr double kCapH0 = 0.05, kCapL0 = 1.0, kCapX0 = -1.2, kCapX1 = 4.6, kCapWidth = 0.1;
+// The closed form at s = L/L0 = 2 (section 7.2 table): t, x_c - x_c0 and h_max = h0 / s.
+constexpr double kCapTime2 = 2.001535, kCapCentre2 = 1.977564, kCapDepth2 = 0.025;
+
+inline shallow::Config parabolic_cap(shallow::Config c) {
+  c.internal_friction = rad(40);
+  c.bed_friction = rad(30);
+  c.earth_pressure.mode = shallow::EarthPressureMode::constant;
+  c.earth_pressure.constant_value = shallow::k_active(rad(40), rad(30));
+  c.dry_depth = 1e-5 * kCapH0;
+  set_depth(c, [](double x, double) {
+    return std::max(0.0, kCapH0 * (1.0 - x * x / (kCapL0 * kCapL0)));
+  });
+  return c;
+}
+
+inline shallow::Config smpm_parabolic_cap(int sub_x) {
+  return parabolic_cap(
+      smpm_config(terrain::inclined_plane(rad(35)), kCapX0, kCapX1, 0, kCapWidth, 8, sub_x, 1));
+}
+
+inline shallow::Config fv_parabolic_cap(int cells) {
+  return parabolic_cap(
+      base_config(terrain::inclined_plane(rad(35)), kCapX0, kCapX1, 0, kCapWidth, cells, 1));
 }
 
 // Step any Simulation to exactly t_end (last step shortened); `after_step` runs after each.

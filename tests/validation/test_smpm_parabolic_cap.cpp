@@ -5,14 +5,11 @@
 #include <cmath>
 #include <cstdio>
 
-#include "debris/shallow/earth_pressure.hpp"
 #include "smpm_helpers.hpp"
 
 namespace {
 using namespace debris;
 using namespace debris::test;
-
-constexpr double kH0 = 0.05, kL0 = 1.0;
 
 struct Moments {
   double centre = 0, half_length = 0, max_depth = 0;
@@ -37,33 +34,27 @@ Moments moments(const shallow::smpm::SpectralSolver& s) {
 
 TEST(SmpmParabolicCap, CentreHalfLengthAndDepthMatchTheClosedForm) {
   // zeta = 35, phi_int = 40, phi_bed = 30 deg, k = k_act = 0.818461 (the cap only extends).
-  shallow::Config c = smpm_config(terrain::inclined_plane(rad(35)), -1.2, 4.6, 0, 0.1, 8, 58, 1);
-  c.internal_friction = rad(40);
-  c.bed_friction = rad(30);
-  c.earth_pressure.mode = shallow::EarthPressureMode::constant;
-  c.earth_pressure.constant_value = shallow::k_active(rad(40), rad(30));
-  c.dry_depth = 1e-5 * kH0;
-  // h = h0 (1 - (x/L0)^2)_+, x_c0 = 0; the edges x = +-1 lie on interfaces.
-  set_depth(c, [](double x, double) { return std::max(0.0, kH0 * (1.0 - x * x / (kL0 * kL0))); });
+  const shallow::Config c = smpm_parabolic_cap(58);
   shallow::smpm::SpectralSolver s(c);
   const double v0 = s.volume();
-  EXPECT_NEAR(v0 / 0.1, 4.0 / 3.0 * kH0 * kL0, 1e-12);  // mass/width 4/3 h0 L0
+  EXPECT_NEAR(v0 / 0.1, 4.0 / 3.0 * kCapH0 * kCapL0, 1e-12);  // mass/width 4/3 h0 L0
   struct Expected {
     double s, t, dx, h_max;
   };
   // Section 7.2 table: s = L/L0, t(s), x_c - x_c0, h_max.
-  const Expected table[] = {{1.5, 1.329223, 0.872168, 0.033333}, {2.0, 2.001535, 1.977564, 0.025}};
+  const Expected table[] = {{1.5, 1.329223, 0.872168, 0.033333},
+                            {2.0, kCapTime2, kCapCentre2, kCapDepth2}};
   double min_h = 0;
   for (const Expected& e : table) {
     run_sim_to(s, e.t, [&] { min_h = std::min(min_h, min_of(s.depth())); });
     const Moments m = moments(s);
     const double err_x = std::abs(m.centre - e.dx) / e.dx;
-    const double err_l = std::abs(m.half_length - e.s * kL0) / (e.s * kL0);
+    const double err_l = std::abs(m.half_length - e.s * kCapL0) / (e.s * kCapL0);
     const double err_h = std::abs(m.max_depth - e.h_max) / e.h_max;
     std::printf(
         "SMPM cap s = %.1f (t = %.6f s, %ld steps): x_c %.6f (exact %.6f, rel err %.2e), "
         "L %.6f (exact %.6f, %.2e), h_max %.6f (exact %.6f, %.2e)\n",
-        e.s, s.time(), s.step_count(), m.centre, e.dx, err_x, m.half_length, e.s * kL0, err_l,
+        e.s, s.time(), s.step_count(), m.centre, e.dx, err_x, m.half_length, e.s * kCapL0, err_l,
         m.max_depth, e.h_max, err_h);
     EXPECT_LE(err_x, 0.005);  // section 7.2: 0.5 % (the brief asks 1 %; measured <= 1.4e-4)
     EXPECT_LE(err_l, 0.005);  // measured <= 7.7e-4
