@@ -409,7 +409,11 @@ void ParticleSolver::advance(double dt) {
   drift_ += half * speed_n;
   if (dem_) place_boulder_markers(half);  // X^{n+1/2} = X^n + dt/2 V^n (section 11)
   evaluate_forces();
-  update_boulder_loads();  // the half step's loads, which the DEM sub-steps hold
+  if (dem_) {
+    update_boulder_loads();  // the half step's loads, which the DEM sub-steps hold
+    step_sph_force_ = dem::Vec3{};
+    for (const dem::Vec3& f : boulder_force_) *step_sph_force_ += f;
+  }
   if (config_.record_wall_impulse && markers_.size() > 0) {
     // The corrector moves the fluid with these loads: the walls' share, -dt sum_k f_k.
     std::vector<double> fx, fy, fz;
@@ -492,6 +496,7 @@ void ParticleSolver::load_state(const io::CheckpointReader& in) {
   }
   // The end of advance(): the forces of this state (drift_ is below the sort threshold there).
   evaluate_forces();
+  step_sph_force_.reset();
 }
 
 void ParticleSolver::set_velocity(const std::vector<double>& vx, const std::vector<double>& vy,
@@ -557,11 +562,15 @@ runtime::Diagnostics ParticleSolver::diagnostics() const {
   }
   if (dem_) {
     const dem::SphereSet& s = dem_->spheres();
-    update_boulder_loads();
-    dem::Vec3 momentum{}, sph_force{};
-    for (std::size_t b = 0; b < s.size(); ++b) {
-      momentum += s.mass[b] * s.velocity[b];
-      sph_force += boulder_force_[b];
+    dem::Vec3 momentum{};
+    for (std::size_t b = 0; b < s.size(); ++b) momentum += s.mass[b] * s.velocity[b];
+    // The last step's SPH force, as the DEM held it; before a first step, this state's. So the
+    // progress reports of every step cost no reaction pass.
+    dem::Vec3 sph_force{};
+    if (step_sph_force_) {
+      sph_force = *step_sph_force_;
+    } else {
+      for (const dem::Vec3& f : boulder_sph_force()) sph_force += f;
     }
     const std::pair<std::string, double> boulders[] = {
         {"boulders", static_cast<double>(s.size())},
@@ -571,7 +580,8 @@ runtime::Diagnostics ParticleSolver::diagnostics() const {
         {"boulder_momentum_x", momentum[0]},
         {"boulder_momentum_y", momentum[1]},
         {"boulder_momentum_z", momentum[2]},
-        // The SPH force on all boulders (section 10.1), and the DEM contacts and sub-steps.
+        // The SPH force on all boulders (section 10.1) over the last step, the DEM contacts and
+        // sub-steps.
         {"boulder_sph_force_x", sph_force[0]},
         {"boulder_sph_force_y", sph_force[1]},
         {"boulder_sph_force_z", sph_force[2]},

@@ -3,6 +3,7 @@
 // sorted by cell, Adami walls, the fluid pair loop, symplectic position-Verlet time stepping
 // with the acoustic, viscous and force limits.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -146,6 +147,9 @@ class ParticleSolver final : public runtime::Simulation {
   coupling::BoulderMarkers boulder_markers_;
   mutable std::vector<dem::Vec3> boulder_force_, boulder_torque_;
   mutable bool boulder_loads_current_ = false;
+  // The total SPH force on the boulders at the last step's half step (none before a first step
+  // of this object): the `boulder_sph_force_*` diagnostics.
+  std::optional<dem::Vec3> step_sph_force_;
   std::vector<dem::Vec3> boulder_acceleration_, boulder_angular_acceleration_;
   long dem_steps_ = 0;
   dem::Vec3 fluid_wall_impulse_{};
