@@ -77,17 +77,21 @@ void smooth_wave() {
   }
 }
 
-// Relative L1 error of h against Ritter at t = 1 s, sampled at the solver's value locations.
-double ritter_l1(const std::vector<double>& h, const std::vector<double>& x,
-                 const std::vector<double>& weight) {
+// Relative L1 error of h against the closed form exact(x), sampled at the solver's value
+// locations x with their weights (areas or widths).
+double relative_l1(const std::vector<double>& h, const std::vector<double>& x,
+                   const std::vector<double>& weight, const std::function<double(double)>& exact) {
   double err = 0, norm = 0;
   for (size_t k = 0; k < h.size(); ++k) {
-    const double exact = ritter_depth(x[k], 1.0, 1.0);
-    err += weight[k] * std::abs(h[k] - exact);
-    norm += weight[k] * exact;
+    const double e = exact(x[k]);
+    err += weight[k] * std::abs(h[k] - e);
+    norm += weight[k] * e;
   }
   return err / norm;
 }
+
+// Ritter's depth at t = 1 s for h0 = 1 m.
+double ritter_exact(double x) { return ritter_depth(x, 1.0, 1.0); }
 
 void ritter() {
   std::printf("\nRitter dam break, h0 = 1 m on [-10, 10] m, t = 1 s: relative L1(h)\n");
@@ -99,7 +103,7 @@ void ritter() {
     shallow::smpm::SpectralSolver s(c);
     const double wall = timed_run(s, 1.0);
     std::printf("SMPM N = 8, %3d subdomains          %10ld %12.3e %12.4f\n", sub, s.node_count(),
-                ritter_l1(s.depth(), s.node_x(), s.node_area()), wall);
+                relative_l1(s.depth(), s.node_x(), s.node_area(), ritter_exact), wall);
   }
   for (int cells : {90, 180, 360, 720, 1440}) {
     auto c = base_config(terrain::inclined_plane(0.0), -10, 10, 0, 1, cells, 1);
@@ -109,22 +113,14 @@ void ritter() {
     std::vector<double> x(cells), w(cells, s.dx());
     for (int i = 0; i < cells; ++i) x[i] = s.cell_x(i);
     std::printf("HLLC %5d cells                     %10d %12.3e %12.4f\n", cells, cells,
-                ritter_l1(s.depth(), x, w), wall);
+                relative_l1(s.depth(), x, w, ritter_exact), wall);
   }
 }
 
-// Relative L1 error of h against the parabolic cap at s = 2 (section 7.2): h = h_max (1 -
-// ((x - x_c) / L)^2)_+ with L = 2 L0, sampled at the solver's value locations.
-double cap_l1(const std::vector<double>& h, const std::vector<double>& x,
-              const std::vector<double>& weight) {
-  double err = 0, norm = 0;
-  for (size_t k = 0; k < h.size(); ++k) {
-    const double xi = (x[k] - kCapCentre2) / (2 * kCapL0);
-    const double exact = std::max(0.0, kCapDepth2 * (1.0 - xi * xi));
-    err += weight[k] * std::abs(h[k] - exact);
-    norm += weight[k] * exact;
-  }
-  return err / norm;
+// The parabolic cap at s = 2 (section 7.2): h = h_max (1 - ((x - x_c) / L)^2)_+, L = 2 L0.
+double cap_exact(double x) {
+  const double xi = (x - kCapCentre2) / (2 * kCapL0);
+  return std::max(0.0, kCapDepth2 * (1.0 - xi * xi));
 }
 
 void parabolic_cap() {
@@ -136,7 +132,7 @@ void parabolic_cap() {
     shallow::smpm::SpectralSolver s(smpm_parabolic_cap(sub));
     const double wall = timed_run(s, kCapTime2);
     std::printf("SMPM N = 8, %3d subdomains          %10ld %12.3e %12.4f\n", sub, s.node_count(),
-                cap_l1(s.depth(), s.node_x(), s.node_area()), wall);
+                relative_l1(s.depth(), s.node_x(), s.node_area(), cap_exact), wall);
   }
   for (int cells : {290, 580, 1160, 2320, 4640}) {
     shallow::fv::FiniteVolumeSolver s(fv_parabolic_cap(cells));
@@ -144,7 +140,7 @@ void parabolic_cap() {
     std::vector<double> x(cells), w(cells, s.dx());
     for (int i = 0; i < cells; ++i) x[i] = s.cell_x(i);
     std::printf("HLLC %5d cells                     %10d %12.3e %12.4f\n", cells, cells,
-                cap_l1(s.depth(), x, w), wall);
+                relative_l1(s.depth(), x, w, cap_exact), wall);
   }
 }
 

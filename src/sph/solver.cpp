@@ -26,6 +26,13 @@ namespace {
 
 [[noreturn]] void invalid(const std::string& what) { throw std::invalid_argument("SPH: " + what); }
 
+// The sum of per-boulder vectors (forces), in boulder order.
+dem::Vec3 total(const std::vector<dem::Vec3>& per_boulder) {
+  dem::Vec3 sum{};
+  for (const dem::Vec3& v : per_boulder) sum += v;
+  return sum;
+}
+
 const Config& validated(const Config& c) {
   if (!(c.spacing > 0) || !std::isfinite(c.spacing)) invalid("spacing must be > 0");
   const Numerics& n = c.numerics;
@@ -410,9 +417,7 @@ void ParticleSolver::advance(double dt) {
   if (dem_) place_boulder_markers(half);  // X^{n+1/2} = X^n + dt/2 V^n (section 11)
   evaluate_forces();
   if (dem_) {
-    update_boulder_loads();  // the half step's loads, which the DEM sub-steps hold
-    step_sph_force_ = dem::Vec3{};
-    for (const dem::Vec3& f : boulder_force_) *step_sph_force_ += f;
+    step_sph_force_ = total(boulder_sph_force());  // the half step's, which the DEM holds
   }
   if (config_.record_wall_impulse && markers_.size() > 0) {
     // The corrector moves the fluid with these loads: the walls' share, -dt sum_k f_k.
@@ -566,12 +571,7 @@ runtime::Diagnostics ParticleSolver::diagnostics() const {
     for (std::size_t b = 0; b < s.size(); ++b) momentum += s.mass[b] * s.velocity[b];
     // The last step's SPH force, as the DEM held it; before a first step, this state's. So the
     // progress reports of every step cost no reaction pass.
-    dem::Vec3 sph_force{};
-    if (step_sph_force_) {
-      sph_force = *step_sph_force_;
-    } else {
-      for (const dem::Vec3& f : boulder_sph_force()) sph_force += f;
-    }
+    const dem::Vec3 sph_force = step_sph_force_ ? *step_sph_force_ : total(boulder_sph_force());
     const std::pair<std::string, double> boulders[] = {
         {"boulders", static_cast<double>(s.size())},
         {"boulder_markers", static_cast<double>(boulder_markers_.size())},

@@ -37,7 +37,7 @@ TEST(SmpmParabolicCap, CentreHalfLengthAndDepthMatchTheClosedForm) {
   const shallow::Config c = smpm_parabolic_cap(58);
   shallow::smpm::SpectralSolver s(c);
   const double v0 = s.volume();
-  EXPECT_NEAR(v0 / 0.1, 4.0 / 3.0 * kCapH0 * kCapL0, 1e-12);  // mass/width 4/3 h0 L0
+  EXPECT_NEAR(v0 / kCapWidth, 4.0 / 3.0 * kCapH0 * kCapL0, 1e-12);  // mass/width 4/3 h0 L0
   struct Expected {
     double s, t, dx, h_max;
   };
