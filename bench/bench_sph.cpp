@@ -1,7 +1,9 @@
 // Throughput of the SPH fluid solver (physics/sph-dem.md section 13): a 3D dam-break block at
 // h/dx = 1.3 (Wendland C2) in a tank with Adami walls, with about 1e5 and 1e6 fluid particles.
 // Reports pair interactions per second (PIPS: ordered interacting pairs of one force
-// evaluation, fluid-fluid and fluid-marker, over its wall time), particle-steps per second of
+// evaluation, fluid-fluid and fluid-marker, over its wall time; PIPS_loop: over the wall time
+// of the interaction loop alone, without the pressure update and the extrapolation to the
+// markers), particle-steps per second of
 // the full symplectic step, and bytes per particle. Arguments: particles (thousands), threads.
 // BM_StepBoulders adds 100 free DEM boulders (diameter 10 dx) in the water column: the cost
 // they add to a step (physics/sph-dem.md section 10; issue 5: under 5% at 1e6 particles).
@@ -75,13 +77,17 @@ void force_evaluation(benchmark::State& state, bool boulders) {
   omp_set_num_threads(static_cast<int>(state.range(1)));
   ParticleSolver& s = solver(state.range(0), boulders);
   long pairs = 0;
+  double loop_seconds = 0;
   for (auto _ : state) {
     s.evaluate_forces();
     if (boulders) benchmark::DoNotOptimize(s.boulder_sph_force().data());  // the reactions
     pairs += s.last_pair_count();
+    loop_seconds += s.last_interaction_seconds();
   }
+  // Over the whole evaluation, and over the fluid interaction loop alone (the issue's figure).
   state.counters["PIPS"] =
       benchmark::Counter(static_cast<double>(pairs), benchmark::Counter::kIsRate);
+  state.counters["PIPS_loop"] = static_cast<double>(pairs) / loop_seconds;
   set_counters(state, s);
 }
 

@@ -11,11 +11,20 @@
 namespace debris::sph {
 namespace {
 
+// The density and sound speed of the EOS at p = 0, where most markers are (no fluid near, or
+// the extrapolation floored at 0): computed once instead of per marker.
+struct FreeState {
+  double density, sound_speed;
+  explicit FreeState(const TaitEquation& eos)
+      : density(eos.density(0.0)), sound_speed(eos.sound_speed(density)) {}
+};
+
 // One marker k over the packed fluid candidates of its group.
 template <typename Kernel>
 void extrapolate_one_marker(const ParticleSet& f, MarkerSet& m, const Kernel& kernel,
-                            double support2, const TaitEquation& eos, std::array<double, 3> g,
-                            const MarkerAcceleration& a, long k, CellCandidates& c) {
+                            double support2, const TaitEquation& eos, const FreeState& free,
+                            std::array<double, 3> g, const MarkerAcceleration& a, long k,
+                            CellCandidates& c) {
   if (a.x) g = {g[0] - a.x[k], g[1] - a.y[k], g[2] - a.z[k]};  // g - a_k
   const double xk = m.x[k], yk = m.y[k], zk = m.z[k];
   c.select(xk, yk, zk, support2, ~std::uint32_t{0});
@@ -51,8 +60,13 @@ void extrapolate_one_marker(const ParticleSet& f, MarkerSet& m, const Kernel& ke
     m.ghost_vy[k] = m.wall_vy[k];
     m.ghost_vz[k] = m.wall_vz[k];
   }
-  m.density[k] = eos.density(m.pressure[k]);
-  m.sound_speed[k] = eos.sound_speed(m.density[k]);
+  if (m.pressure[k] == 0.0) {
+    m.density[k] = free.density;
+    m.sound_speed[k] = free.sound_speed;
+  } else {
+    m.density[k] = eos.density(m.pressure[k]);
+    m.sound_speed[k] = eos.sound_speed(m.density[k]);
+  }
 }
 
 template <typename Kernel>
@@ -60,8 +74,9 @@ void extrapolate(const GridGeometry& grid, const ParticleSet& f, const CellRange
                  MarkerSet& m, const Kernel kernel, double support2, double reach,
                  const TaitEquation& eos, std::array<double, 3> g, const MarkerAcceleration& a) {
   // Markers in neighbouring cells share their packed fluid candidates.
+  const FreeState free(eos);
   for_each_marker_with_fluid(grid, fluid_cells, f, m, reach, [&](long k, CellCandidates& c) {
-    extrapolate_one_marker(f, m, kernel, support2, eos, g, a, k, c);
+    extrapolate_one_marker(f, m, kernel, support2, eos, free, g, a, k, c);
   });
 }
 

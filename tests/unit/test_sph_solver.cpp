@@ -1,12 +1,14 @@
 // The SPH solver's bookkeeping: fluid leaving the domain is removed and counted, a broken state
-// names its particle, the Mach number diagnostic.
+// names its particle, the Mach number diagnostic, the markers' extrapolation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
 
 #include "debris/sph/geometry.hpp"
+#include "debris/sph/kernels.hpp"
 #include "debris/sph/solver.hpp"
 
 namespace {
@@ -137,6 +139,60 @@ TEST(SphSolver, ABrokenStateNamesItsParticle) {
   const std::string problem = s.state_problem();
   EXPECT_NE(problem.find("particle "), std::string::npos) << problem;
   EXPECT_NE(problem.find("nan"), std::string::npos) << problem;
+}
+
+// The Adami extrapolation (walls.hpp) of every marker against a sum over all fluid particles:
+// a small column in one corner of a closed tank whose other walls are far from it, so most
+// marker groups have no fluid in reach and are visited without a search; in motion (gravity,
+// a shear) and between sorts, so that the searches widen by the drift.
+TEST(SphSolver, MarkerExtrapolationMatchesTheSumOverAllFluid) {
+  Config c;
+  c.spacing = 0.02;
+  c.fluid.sound_speed = 20.0;
+  c.domain = {{0, 0, 0}, {1.0, 0.5, 0.6}};
+  ParticleSet fluid;
+  MarkerSet markers;
+  std::uint32_t id = 0;
+  const TaitEquation eos(c.fluid.reference_density, c.fluid.sound_speed);
+  fill_block(fluid, {{0, 0, 0}, {0.16, 0.12, 0.2}}, c.spacing, eos, c.gravity[2], true, 0, id);
+  add_box_walls(markers, c.domain, {true, true, true, true, true, true}, c.spacing, 3);
+  ParticleSolver s(c, std::move(fluid), std::move(markers));
+  const std::size_t n = s.fluid().size();
+  std::vector<double> vx(n), vy(n, 0.0), vz(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) vx[i] = 0.5 * s.fluid().z[i];
+  s.set_velocity(vx, vy, vz);
+  for (int k = 0; k < 30; ++k) s.advance(s.stable_time_step());
+  s.evaluate_forces();
+
+  const ParticleSet& f = s.fluid();
+  const MarkerSet& m = s.markers();
+  const WendlandC2 kernel(s.smoothing_length());
+  const double support2 = 4 * s.smoothing_length() * s.smoothing_length();
+  const double p_scale = c.fluid.reference_density * 9.81 * 0.2;
+  long with_fluid = 0;
+  for (std::size_t k = 0; k < m.size(); ++k) {
+    double sum_w = 0, sum_pw = 0, rz = 0, vx_w = 0;
+    for (std::size_t j = 0; j < f.size(); ++j) {
+      const double dx = m.x[k] - f.x[j], dy = m.y[k] - f.y[j], dz = m.z[k] - f.z[j];
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      if (r2 >= support2) continue;
+      const double w = kernel.value(std::sqrt(r2));
+      sum_w += w;
+      sum_pw += f.pressure[j] * w;
+      rz += f.density[j] * w * dz;
+      vx_w += f.vx[j] * w;
+    }
+    const double p = sum_w > 0 ? std::max((sum_pw + c.gravity[2] * rz) / sum_w, 0.0) : 0.0;
+    const double ghost_vx = sum_w > 0 ? -vx_w / sum_w : 0.0;
+    with_fluid += sum_w > 0;
+    ASSERT_NEAR(m.pressure[k], p, 1e-12 * p_scale) << "marker " << k;
+    ASSERT_NEAR(m.ghost_vx[k], ghost_vx, 1e-12) << "marker " << k;
+    ASSERT_EQ(m.density[k], eos.density(m.pressure[k])) << "marker " << k;
+    ASSERT_EQ(m.sound_speed[k], eos.sound_speed(m.density[k])) << "marker " << k;
+  }
+  // Both kinds are there: markers with fluid in reach, and many more without.
+  EXPECT_GT(with_fluid, 500);
+  EXPECT_GT(static_cast<long>(m.size()), 10 * with_fluid);
 }
 
 }  // namespace

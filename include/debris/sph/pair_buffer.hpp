@@ -170,23 +170,60 @@ inline std::vector<long> cell_groups(const GridGeometry& grid,
   const std::uint32_t nx = static_cast<std::uint32_t>(grid.cells[0]);
   const auto group_of = [&](std::uint32_t c) { return c / nx * nx + c % nx / kGroup; };
   const long n = static_cast<long>(cell.size());
+  // Where a group starts, marked in parallel (the divisions), then gathered in order.
+  std::vector<std::uint8_t> starts(static_cast<std::size_t>(n));
+#pragma omp parallel for schedule(static)
+  for (long k = 0; k < n; ++k) starts[k] = k == 0 || group_of(cell[k]) != group_of(cell[k - 1]);
   std::vector<long> first;
   for (long k = 0; k < n; ++k) {
-    if (k == 0 || group_of(cell[k]) != group_of(cell[k - 1])) first.push_back(k);
+    if (starts[k]) first.push_back(k);
   }
   first.push_back(n);
   return first;
 }
 
+// The box [lo, hi] holding the points (x, y, z) of a set of n > 0, computed in parallel.
+inline void bounding_box_parallel(const double* x, const double* y, const double* z, long n,
+                                  std::array<double, 3>& lo, std::array<double, 3>& hi) {
+  double x0 = x[0], y0 = y[0], z0 = z[0], x1 = x0, y1 = y0, z1 = z0;
+#pragma omp parallel for schedule(static) reduction(min : x0, y0, z0) reduction(max : x1, y1, z1)
+  for (long k = 0; k < n; ++k) {
+    x0 = std::min(x0, x[k]);
+    y0 = std::min(y0, y[k]);
+    z0 = std::min(z0, z[k]);
+    x1 = std::max(x1, x[k]);
+    y1 = std::max(y1, y[k]);
+    z1 = std::max(z1, z[k]);
+  }
+  lo = {x0, y0, z0};
+  hi = {x1, y1, z1};
+}
+
 // Calls visit(k, candidates) for every marker k of the cell-sorted set `m`, in parallel over
 // the groups of cell_groups: each group packs once the fluid within `reach` of its bounding
-// box, and its markers select their neighbours from that (extrapolation, reactions).
+// box, and its markers select their neighbours from that (extrapolation, reactions). A group
+// farther than `reach` from the fluid's bounding box along a closed axis has no fluid
+// neighbour: its markers are visited with no candidates, without the search of its cells.
 template <typename Visit>
 void for_each_marker_with_fluid(const GridGeometry& grid, const CellRanges& fluid_cells,
                                 const ParticleSet& f, const MarkerSet& m, double reach,
                                 Visit&& visit) {
   const std::vector<long> first = cell_groups(grid, m.cell);
   const long groups = static_cast<long>(first.size()) - 1;
+  std::array<double, 3> fluid_lo{}, fluid_hi{};
+  const bool fluid = f.size() > 0;
+  if (fluid) {
+    bounding_box_parallel(f.x.data(), f.y.data(), f.z.data(), static_cast<long>(f.size()), fluid_lo,
+                          fluid_hi);
+  }
+  const auto beyond_reach = [&](const std::array<double, 3>& lo, const std::array<double, 3>& hi) {
+    if (!fluid) return true;
+    for (int a = 0; a < 3; ++a) {
+      if (!grid.periodic[a] && (lo[a] - reach > fluid_hi[a] || hi[a] + reach < fluid_lo[a]))
+        return true;
+    }
+    return false;
+  };
 #pragma omp parallel
   {
     CellCandidates c;
@@ -195,7 +232,11 @@ void for_each_marker_with_fluid(const GridGeometry& grid, const CellRanges& flui
       const long b = first[group], e = first[group + 1];
       std::array<double, 3> lo, hi;
       bounding_box(m.x.data(), m.y.data(), m.z.data(), b, e, lo, hi);
-      c.pack(grid, fluid_cells, f.x.data(), f.y.data(), f.z.data(), lo, hi, reach);
+      if (beyond_reach(lo, hi)) {
+        c.count = 0;
+      } else {
+        c.pack(grid, fluid_cells, f.x.data(), f.y.data(), f.z.data(), lo, hi, reach);
+      }
       for (long k = b; k < e; ++k) visit(k, c);
     }
   }

@@ -97,6 +97,9 @@ class ParticleSolver final : public runtime::Simulation {
   double removed_mass() const { return removed_mass_; }
   // Ordered interacting pairs of the last force evaluation, and evaluations so far.
   long last_pair_count() const { return pairs_; }
+  // Wall time of the last evaluation's fluid interaction loop (fluid_forces and the plates),
+  // without the pressure update and the extrapolation to the markers.
+  double last_interaction_seconds() const { return force_seconds_; }
   long sort_count() const { return sorts_; }
   // Bytes held by particle, marker and grid arrays (not output buffers).
   std::size_t bytes() const;

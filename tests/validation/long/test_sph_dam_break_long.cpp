@@ -1,11 +1,14 @@
 // Long validation: the dam break of Koshizuka & Oka (1996) (physics/sph-dem.md section 12.4) with
-// the weakly compressible SPH fluid, front position against the experiment. Label `long`.
+// the weakly compressible SPH fluid, front position against the experiments of Martin & Moyce
+// (1952) and Koshizuka & Oka. Label `long`.
 // DEBRIS_DAM_BREAK_RESOLUTION=<L/dx> (default 20; the physics file asks for 40).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <vector>
 
 #include "../sph_helpers.hpp"
 
@@ -56,9 +59,32 @@ double dam_break_front(const ParticleSolver& s, double dx) {
   return front + 0.5 * dx;
 }
 
+// Published front positions Z = x_front / L at T = t sqrt(2 g / L) for a column twice as high
+// as wide, before the front meets the tank's end wall at Z = 4.
+struct FrontData {
+  const char* name;
+  std::vector<double> T, Z;
+};
+
+// Koshizuka & Oka (1996), the experiment of physics/sph-dem.md section 12.4 (L = 0.146 m).
+const FrontData kKoshizukaOka{"Koshizuka & Oka 1996",
+                              {0.381, 0.769, 1.153, 1.537, 1.935, 2.323, 2.719, 3.096},
+                              {1.111, 1.252, 1.505, 1.892, 2.241, 2.615, 3.003, 3.624}};
+// Martin & Moyce (1952, Phil. Trans. R. Soc. A 244:312), figure 3, n^2 = 2, the columns of
+// a = 1.125 in and 2.25 in, as digitised in PySPH's examples/db_exp_data.py.
+const FrontData kMartinMoyceSmall{"Martin & Moyce 1952, a = 1.125 in",
+                                  {0.849, 1.212, 1.602, 2.283, 2.950},
+                                  {1.245, 1.443, 1.884, 2.689, 3.728}};
+const FrontData kMartinMoyceLarge{
+    "Martin & Moyce 1952, a = 2.25 in", {0.832, 1.219, 1.997, 2.547}, {1.217, 1.474, 2.292, 2.995}};
+
 // Column L = 0.146 m wide and 2L high against the x_min wall of a tank 4L long, Adami walls,
 // slab 9 dx thick periodic in y, c_0 = 20 sqrt(2 g L), hydrostatic start, defaults otherwise.
-TEST(SphDamBreakLong, FrontFollowsKoshizukaOka) {
+// The front must be within 10 % of each data set at each of its points. It is also recorded
+// every 0.02 in T, so that each point's difference can be read as a lag too: the T at which
+// the computed front reached the measured Z, against the measured T (a delayed release in the
+// experiment shows as a constant lag).
+TEST(SphDamBreakLong, FrontFollowsTheExperiments) {
   const char* env = std::getenv("DEBRIS_DAM_BREAK_RESOLUTION");
   const double resolution = env ? std::atof(env) : 20.0;
   const double column = 0.146, dx = column / resolution, slab = 9 * dx;
@@ -80,16 +106,54 @@ TEST(SphDamBreakLong, FrontFollowsKoshizukaOka) {
   const double h_over_dx = s.smoothing_length() / dx;
   ASSERT_LT(film_neighbours(h_over_dx, 2, false), 10);
   ASSERT_GE(film_neighbours(h_over_dx, 3, false), 10);
-  // Experiment (section 12.4): Z = x_front / L at T = t sqrt(2 g / L).
-  const double T[] = {0.381, 0.769, 1.153, 1.537, 1.935, 2.323, 2.719, 3.096};
-  const double Z[] = {1.111, 1.252, 1.505, 1.892, 2.241, 2.615, 3.003, 3.624};
+
+  struct Sample {
+    double T, Z;
+    const FrontData* data;
+  };
+  std::vector<Sample> samples;
+  for (const FrontData* d : {&kKoshizukaOka, &kMartinMoyceSmall, &kMartinMoyceLarge}) {
+    for (std::size_t k = 0; k < d->T.size(); ++k) samples.push_back({d->T[k], d->Z[k], d});
+  }
+  std::sort(samples.begin(), samples.end(),
+            [](const Sample& a, const Sample& b) { return a.T < b.T; });
+  const double time_scale = 1 / std::sqrt(2 * kG / column);  // t = T time_scale
+  // The computed front every 0.02 in T, as the largest Z so far (spray-free, so monotone but
+  // for the lattice's jitter): T_of(Z) is where it first reaches Z.
+  std::vector<double> history_T{0}, history_Z{dam_break_front(s, dx) / column};
+  const auto record_to = [&](double T_end) {
+    while (history_T.back() + 0.02 < T_end) {
+      history_T.push_back(history_T.back() + 0.02);
+      test::run_sph_to(s, history_T.back() * time_scale);
+      history_Z.push_back(std::max(history_Z.back(), dam_break_front(s, dx) / column));
+    }
+    test::run_sph_to(s, T_end * time_scale);
+  };
+  const auto T_of = [&](double Z) {
+    for (std::size_t k = 1; k < history_Z.size(); ++k) {
+      if (history_Z[k] >= Z) {
+        const double w = (Z - history_Z[k - 1]) / (history_Z[k] - history_Z[k - 1]);
+        return history_T[k - 1] + w * (history_T[k] - history_T[k - 1]);
+      }
+    }
+    return std::nan("");
+  };
   const double mass0 = test::total_mass(s.fluid());
-  for (int k = 0; k < 8; ++k) {
-    test::run_sph_to(s, T[k] / std::sqrt(2 * kG / column));
+  for (const Sample& p : samples) {
+    record_to(p.T);
     const double z = dam_break_front(s, dx) / column;
-    std::printf("dam break T = %.3f: Z = %.3f, experiment %.3f, signed difference %+.1f%%\n", T[k],
-                z, Z[k], 100 * (z - Z[k]) / Z[k]);
-    EXPECT_NEAR(z, Z[k], 0.10 * Z[k]) << "T = " << T[k];
+    history_T.push_back(p.T);
+    history_Z.push_back(std::max(history_Z.back(), z));
+    const double difference = (z - p.Z) / p.Z;
+    const double reached = T_of(p.Z);
+    std::printf("dam break T = %.3f: Z = %.3f, %s %.3f, signed difference %+.1f%%", p.T, z,
+                p.data->name, p.Z, 100 * difference);
+    if (std::isnan(reached)) {
+      std::printf(", not yet reached\n");
+    } else {
+      std::printf(", reached at T = %.3f (lag %+.3f)\n", reached, p.T - reached);
+    }
+    EXPECT_LT(std::abs(difference), 0.10) << p.data->name << ", T = " << p.T;
   }
   EXPECT_EQ(test::total_mass(s.fluid()), mass0);
   EXPECT_EQ(s.removed_count(), 0);
