@@ -395,10 +395,13 @@ void DemSystem::compute_loads(double dt) {
   if (!walls_.triangles.empty()) suppress_duplicate_triangle_contacts();
   const bool any_suppressed = !walls_.triangles.empty();
   // Each sphere computes its pairs as the first body in pair order (their loads and histories
-  // are their own: no race), sums its share and stores the second body's. Spheres differ in
-  // their numbers of pairs (the settled chute's first half of the spheres has 77.4k pairs as the
-  // first body, its second half 85.1k), so chunks go to whichever thread is free.
-#pragma omp parallel for schedule(dynamic, 256) if (n > 1024)
+  // are their own: no race), sums its share and stores the second body's. The schedule is
+  // static, as in the integration (bodies.cpp): each thread keeps the same spheres in its cache
+  // through the step. Chunks given to whichever thread was free (dynamic, 256) balanced the
+  // pairs better (the settled chute's first half of the spheres has 77.4k pairs as the first
+  // body, its second half 85.1k), but moved the spheres' cache lines between the cores at every
+  // loop: the kick and drift ran no faster on 2 threads than on 1.
+#pragma omp parallel for schedule(static) if (n > 1024)
   for (long i = 0; i < n; ++i) {
     Vec3 force = spheres_.mass[i] * config_.gravity, torque{};
     if (!external_force_.empty()) {
@@ -435,7 +438,7 @@ void DemSystem::compute_loads(double dt) {
   }
   // Then each free sphere adds what it receives as the second body, in pair order (the same
   // sums on any thread count).
-#pragma omp parallel for schedule(dynamic, 256) if (n > 1024)
+#pragma omp parallel for schedule(static) if (n > 1024)
   for (long j = 0; j < n; ++j) {
     if (spheres_.fixed[j]) continue;
     Vec3 force = spheres_.force[j], torque = spheres_.torque[j];
