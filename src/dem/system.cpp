@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "debris/dem/contact_block.hpp"
 #include "debris/dem/contact_geometry.hpp"
 
 namespace debris::dem {
@@ -390,9 +391,38 @@ void DemSystem::suppress_duplicate_triangle_contacts() {
   }
 }
 
-void DemSystem::compute_loads(double dt) {
+// Pair p's contact through contact_force, sphere i = pairs_[p].i moving as b1: its history and
+// the second body's load updated, nullopt when the bodies do not touch (a contact that has
+// ended forgets its history).
+std::optional<ContactResult> DemSystem::pair_load(long p, const BodyMotion& b1, double dt,
+                                                  bool any_suppressed) {
+  const Pair& pair = pairs_[p];
+  // Two spheres (most candidates) through the inlined sphere_pair, walls through geometry.
+  const bool wall = pair.j >= spheres_.size();
+  const auto g = !wall                              ? sphere_pair(pair)
+                 : any_suppressed && suppressed_[p] ? std::nullopt
+                                                    : geometry(pair);
+  if (!g) {
+    if (touching_[p]) {
+      history_[p] = {};
+      touching_[p] = 0;
+      loads_[slot_[p]] = {};
+    }
+    return std::nullopt;
+  }
+  const BodyMotion b2 =
+      wall ? BodyMotion{}
+           : BodyMotion{spheres_.velocity[pair.j], spheres_.angular_velocity[pair.j]};
+  const ContactResult r = contact_force(constants(pair.i, pair.j), *g, b1, b2, dt, history_[p]);
+  loads_[slot_[p]] = {-r.force, r.torque_2};  // scattered stores, read back in order
+  touching_[p] = 1;
+  return r;
+}
+
+// The loads of each sphere as the first body of its pairs, one sphere at a time through
+// contact_force (any model).
+void DemSystem::compute_first_body_loads(double dt) {
   const long n = static_cast<long>(spheres_.size());
-  if (!walls_.triangles.empty()) suppress_duplicate_triangle_contacts();
   const bool any_suppressed = !walls_.triangles.empty();
   // Each sphere computes its pairs as the first body in pair order (their loads and histories
   // are their own: no race), sums its share and stores the second body's. The schedule is
@@ -410,31 +440,113 @@ void DemSystem::compute_loads(double dt) {
     }
     const BodyMotion b1{spheres_.velocity[i], spheres_.angular_velocity[i]};
     for (long p = first_start_[i]; p < first_start_[i + 1]; ++p) {
-      const Pair& pair = pairs_[p];
-      // Two spheres (most candidates) through the inlined sphere_pair, walls through geometry.
-      const bool wall = pair.j >= static_cast<std::uint32_t>(n);
-      const auto g = !wall                              ? sphere_pair(pair)
-                     : any_suppressed && suppressed_[p] ? std::nullopt
-                                                        : geometry(pair);
-      if (!g) {  // a contact that has ended forgets its history
-        if (touching_[p]) {
-          history_[p] = {};
-          touching_[p] = 0;
-          loads_[slot_[p]] = {};
-        }
-        continue;
-      }
-      const BodyMotion b2 =
-          wall ? BodyMotion{}
-               : BodyMotion{spheres_.velocity[pair.j], spheres_.angular_velocity[pair.j]};
-      const ContactResult r = contact_force(constants(i, pair.j), *g, b1, b2, dt, history_[p]);
-      force += r.force;
-      torque += r.torque_1;
-      loads_[slot_[p]] = {-r.force, r.torque_2};  // scattered stores, read back in order
-      touching_[p] = 1;
+      const auto r = pair_load(p, b1, dt, any_suppressed);
+      if (!r) continue;
+      force += r->force;
+      torque += r->torque_1;
     }
     spheres_.force[i] = spheres_.fixed[i] ? Vec3{} : force;
     spheres_.torque[i] = spheres_.fixed[i] ? Vec3{} : torque;
+  }
+}
+
+// The same loads for a linear model without rolling resistance: the sphere pairs through
+// linear_sphere_contacts, a block of pairs per call, and the wall pairs through pair_load,
+// summed per sphere in pair order as compute_first_body_loads sums them.
+void DemSystem::compute_first_body_loads_in_blocks(double dt) {
+  const long n = static_cast<long>(spheres_.size());
+  if (n == 0) return;
+  const bool any_suppressed = !walls_.triangles.empty();
+  ContactBlockInput in{};
+  in.position = spheres_.position.data()->data();
+  in.velocity = spheres_.velocity.data()->data();
+  in.angular_velocity = spheres_.angular_velocity.data()->data();
+  in.radius = spheres_.radius.data();
+  in.mass = spheres_.mass.data();
+  fixed_flags_.assign(spheres_.fixed.begin(), spheres_.fixed.end());
+  in.fixed = fixed_flags_.data();
+  static_assert(sizeof(Pair) == 2 * sizeof(std::uint32_t));
+  in.pairs = pairs_.empty() ? nullptr : &pairs_.front().i;  // read only where there are pairs
+  in.history = history_.data();
+  in.spheres = static_cast<std::uint32_t>(n);
+  in.normal_stiffness = base_.normal_stiffness;
+  in.tangential_stiffness = base_.tangential_stiffness;
+  in.friction = base_.friction;
+  in.normal_damping_rate = config_.normal_damping_rate;
+  in.restitution_factor = restitution_factor_;
+  in.tangential_damping_rate = config_.tangential_damping_rate;
+  for (int a = 0; a < 3; ++a)
+    in.period[a] = config_.periodic[a] ? config_.box_upper[a] - config_.box_lower[a] : 0.0;
+#pragma omp parallel if (n > 1024)
+  {
+    // This thread's spheres: its share of the integration's static loops.
+    const int threads = omp_get_num_threads(), thread = omp_get_thread_num();
+    const long begin = n * thread / threads, end = n * (thread + 1) / threads;
+    // The sphere being summed, from its gravity and external loads, kept in registers while
+    // its pairs (consecutive) come, stored when the next sphere's first pair does.
+    long sphere = begin;
+    Vec3 force{}, torque{};
+    const auto start = [&](long i) {
+      force = spheres_.mass[i] * config_.gravity;
+      torque = {};
+      if (!external_force_.empty()) {
+        force += external_force_[i];
+        torque += external_torque_[i];
+      }
+    };
+    const auto finish = [&](long i) {
+      spheres_.force[i] = spheres_.fixed[i] ? Vec3{} : force;
+      spheres_.torque[i] = spheres_.fixed[i] ? Vec3{} : torque;
+    };
+    if (begin < end) start(begin);
+    ContactBlockOutput out;
+    const long last = first_start_[end];
+    for (long first = first_start_[begin]; first < last; first += kContactBlock) {
+      const int count = static_cast<int>(std::min<long>(kContactBlock, last - first));
+      linear_sphere_contacts(in, first, count, dt, out);
+      for (int k = 0; k < count; ++k) {
+        const long p = first + k;
+        const long i = pairs_[p].i;
+        for (; sphere < i; start(sphere)) finish(sphere++);
+        if (pairs_[p].j >= static_cast<std::uint32_t>(n)) {
+          const auto r = pair_load(p, {spheres_.velocity[i], spheres_.angular_velocity[i]}, dt,
+                                   any_suppressed);
+          if (r) {
+            force += r->force;
+            torque += r->torque_1;
+          }
+          continue;
+        }
+        ContactHistory& h = history_[p];
+        h.tangential = {out.hx[k], out.hy[k], out.hz[k]};
+        h.overlap = out.overlap[k];
+        touching_[p] = static_cast<unsigned char>(out.touching[k]);
+        if (out.touching[k]) {
+          const Vec3 f{out.fx[k], out.fy[k], out.fz[k]};
+          force += f;
+          torque += Vec3{out.t1x[k], out.t1y[k], out.t1z[k]};
+          loads_[slot_[p]] = {-f, {out.t2x[k], out.t2y[k], out.t2z[k]}};
+        } else {
+          h.rolling = {};
+          loads_[slot_[p]] = {};
+        }
+      }
+    }
+    // The last sphere with pairs, and those after it without any.
+    while (sphere < end) {
+      finish(sphere);
+      if (++sphere < end) start(sphere);
+    }
+  }
+}
+
+void DemSystem::compute_loads(double dt) {
+  const long n = static_cast<long>(spheres_.size());
+  if (!walls_.triangles.empty()) suppress_duplicate_triangle_contacts();
+  if (base_.model == NormalModel::linear && !(base_.rolling_stiffness > 0)) {
+    compute_first_body_loads_in_blocks(dt);
+  } else {
+    compute_first_body_loads(dt);
   }
   // Then each free sphere adds what it receives as the second body, in pair order (the same
   // sums on any thread count).

@@ -4,8 +4,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
+#include <vector>
 
 #include "debris/dem/bodies.hpp"
+#include "debris/dem/contact_block.hpp"
 #include "debris/dem/contact_geometry.hpp"
 #include "debris/dem/contact_model.hpp"
 
@@ -242,4 +245,141 @@ TEST(DemContact, HertzMindlinMatchesHertzsContactTimeAndTsujisRestitution) {
   const double linear =
       capped_restitution(1.0, normal_damping_from_restitution(1.0, 1.0, 0.5), 1.0);
   EXPECT_NEAR(fast, linear, 0.01 * linear);
+}
+
+// The block kernel (contact_block.hpp) against sphere_sphere and contact_force, pair by pair,
+// over random pairs in every regime: touching and apart, new contacts (no history), sticking
+// and sliding springs, either sphere fixed, partners across the periodic faces of x and y,
+// wall pairs (left to the scalar path), and both damping rules.
+TEST(DemContactBlock, MatchesContactForcePairByPair) {
+  using namespace debris::dem;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double period = 1.0, dt = 1e-4;
+  const auto random_unit = [&] {
+    const double z = 2 * u(rng) - 1, a = 2 * M_PI * u(rng), r = std::sqrt(1 - z * z);
+    return Vec3{r * std::cos(a), r * std::sin(a), z};
+  };
+  SphereSet s;
+  std::vector<std::uint32_t> pairs;
+  const int n_pairs = 4000;
+  std::vector<bool> wall(n_pairs);
+  for (int k = 0; k < n_pairs; ++k) {
+    const double r1 = 0.04 + 0.02 * u(rng), r2 = 0.04 + 0.02 * u(rng);
+    Vec3 x1{u(rng), u(rng), 0.2 + 0.6 * u(rng)};
+    if (k % 5 == 0) x1[0] = 0.01, x1[1] = 0.99;  // near the periodic faces
+    // Touching (overlaps up to 5 % of the reach) or apart by up to 20 %.
+    const double gap = (k % 4 == 0 ? 0.2 : -0.05) * u(rng) * (r1 + r2);
+    Vec3 x2 = x1 + (r1 + r2 + gap) * random_unit();
+    for (int a = 0; a < 2; ++a) x2[a] -= period * std::floor(x2[a] / period);  // wrapped
+    const std::size_t i = s.add(x1, r1, 2000 + 1000 * u(rng), k % 7 == 3);
+    const std::size_t j = s.add(x2, r2, 2000 + 1000 * u(rng), k % 11 == 5);
+    for (std::size_t b : {i, j}) {
+      if (s.fixed[b]) continue;
+      s.velocity[b] = 0.5 * random_unit();
+      s.angular_velocity[b] = 20.0 * random_unit();
+    }
+    wall[k] = k % 13 == 0;
+    pairs.push_back(static_cast<std::uint32_t>(i));
+    pairs.push_back(static_cast<std::uint32_t>(j));
+  }
+  const auto spheres = static_cast<std::uint32_t>(s.size());
+  for (int k = 0; k < n_pairs; ++k) {
+    if (wall[k]) pairs[2 * k + 1] = spheres + 1;  // a wall index
+  }
+  // Histories: none (a new contact), small (sticking) or beyond the Coulomb limit (sliding).
+  std::vector<ContactHistory> history(n_pairs);
+  for (int k = 0; k < n_pairs; ++k) {
+    const double size = k % 3 == 0 ? 0.0 : k % 3 == 1 ? 1e-5 : 1e-2;
+    history[k].tangential = size * random_unit();
+    history[k].overlap = 1e-4 * u(rng);
+  }
+  const std::vector<std::int32_t> fixed(s.fixed.begin(), s.fixed.end());
+  for (const double damping_rate : {0.0, 50.0}) {
+    SCOPED_TRACE(damping_rate);
+    ContactBlockInput in{};
+    in.position = s.position.data()->data();
+    in.velocity = s.velocity.data()->data();
+    in.angular_velocity = s.angular_velocity.data()->data();
+    in.radius = s.radius.data();
+    in.mass = s.mass.data();
+    in.fixed = fixed.data();
+    in.pairs = pairs.data();
+    in.history = history.data();
+    in.spheres = spheres;
+    in.normal_stiffness = 2e5;
+    in.tangential_stiffness = 2.0 / 7.0 * 2e5;
+    in.friction = 0.5;
+    in.normal_damping_rate = damping_rate;
+    in.restitution_factor = 0.4;
+    in.tangential_damping_rate = 30;
+    in.period[0] = in.period[1] = period;
+    in.period[2] = 0;
+    long touching = 0, sliding = 0, fixed_pairs = 0, images = 0;
+    ContactBlockOutput out;
+    for (long first = 0; first < n_pairs; first += kContactBlock) {
+      const int count = static_cast<int>(std::min<long>(kContactBlock, n_pairs - first));
+      linear_sphere_contacts(in, first, count, dt, out);
+      for (int k = 0; k < count; ++k) {
+        const long p = first + k;
+        const std::uint32_t i = pairs[2 * p], j = pairs[2 * p + 1];
+        if (j >= spheres) {  // a wall: the scalar path's
+          EXPECT_EQ(out.touching[k], 0) << p;
+          continue;
+        }
+        // The scalar reference: the partner's image next to sphere i, and the pair's
+        // constants as DemSystem::constants gives them.
+        Vec3 d = s.position[i] - s.position[j];
+        for (int a = 0; a < 2; ++a) {
+          if (d[a] > 0.5 * period) d[a] -= period;
+          if (d[a] < -0.5 * period) d[a] += period;
+        }
+        images += d != s.position[i] - s.position[j];
+        const auto g = sphere_sphere(s.position[i], s.radius[i], s.position[i] - d, s.radius[j]);
+        ASSERT_EQ(out.touching[k], g.has_value() ? 1 : 0) << p;
+        if (!g) {
+          EXPECT_EQ(out.fx[k], 0.0);
+          EXPECT_EQ(out.hx[k], 0.0);
+          continue;
+        }
+        ++touching;
+        const double m1 = s.mass[i], m2 = s.mass[j];
+        const double m_e = s.fixed[j] ? m1 : s.fixed[i] ? m2 : m1 * m2 / (m1 + m2);
+        fixed_pairs += s.fixed[i] || s.fixed[j];
+        PairConstants c;
+        c.normal_stiffness = in.normal_stiffness;
+        c.tangential_stiffness = in.tangential_stiffness;
+        c.friction = in.friction;
+        c.normal_damping = damping_rate > 0
+                               ? m_e * damping_rate
+                               : in.restitution_factor * std::sqrt(c.normal_stiffness * m_e);
+        c.tangential_damping = m_e * in.tangential_damping_rate;
+        ContactHistory h = history[p];
+        const ContactResult r = contact_force(c, *g, {s.velocity[i], s.angular_velocity[i]},
+                                              {s.velocity[j], s.angular_velocity[j]}, dt, h);
+        sliding += dot(h.tangential, h.tangential) <
+                   0.99 * dot(history[p].tangential, history[p].tangential);
+        const double f_scale = c.normal_stiffness * 0.05 * (s.radius[i] + s.radius[j]);
+        const double t_scale = 0.06 * f_scale, h_scale = 1e-2;
+        const Vec3 f{out.fx[k], out.fy[k], out.fz[k]}, t1{out.t1x[k], out.t1y[k], out.t1z[k]},
+            t2{out.t2x[k], out.t2y[k], out.t2z[k]}, ht{out.hx[k], out.hy[k], out.hz[k]};
+        for (int a = 0; a < 3; ++a) {
+          ASSERT_NEAR(f[a], r.force[a], 1e-12 * f_scale) << p << " axis " << a;
+          ASSERT_NEAR(t1[a], r.torque_1[a], 1e-12 * t_scale) << p << " axis " << a;
+          ASSERT_NEAR(t2[a], r.torque_2[a], 1e-12 * t_scale) << p << " axis " << a;
+          ASSERT_NEAR(ht[a], h.tangential[a], 1e-12 * h_scale) << p << " axis " << a;
+        }
+        EXPECT_NEAR(out.overlap[k], h.overlap, 1e-15) << p;
+      }
+    }
+    // Every regime was met.
+    std::printf(
+        "contact blocks: %ld touching, %ld sliding, %ld with a fixed sphere, %ld "
+        "across a periodic face\n",
+        touching, sliding, fixed_pairs, images);
+    EXPECT_GT(touching, 2000);
+    EXPECT_GT(sliding, 200);
+    EXPECT_GT(fixed_pairs, 200);
+    EXPECT_GT(images, 200);
+  }
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <utility>
 
 #include "debris/dem/contact_geometry.hpp"
 #include "debris/dem/system.hpp"
@@ -16,7 +17,7 @@ using namespace debris::dem;
 
 constexpr double kRadius = 0.05, kDensity = 2650, kBox = 0.4;
 
-DemSystem box_of_spheres(int per_side, NormalModel model) {
+DemSystem box_of_spheres(int per_side, NormalModel model, double rolling_ratio = 0.12) {
   SphereSet s;
   for (int k = 0; k < per_side; ++k) {
     for (int j = 0; j < per_side; ++j) {
@@ -36,6 +37,7 @@ DemSystem box_of_spheres(int per_side, NormalModel model) {
   c.impact_speed = impact;
   c.restitution = 0.5;
   c.friction = 0.4;
+  c.rolling_ratio = rolling_ratio;
   const std::vector<PlaneWall> walls = {{{0, 0, 0}, {0, 0, 1}},
                                         {{0, 0, 0}, {1, 0, 0}},
                                         {{kBox, 0, 0}, {-1, 0, 0}},
@@ -44,10 +46,14 @@ DemSystem box_of_spheres(int per_side, NormalModel model) {
   return DemSystem(c, std::move(s), walls);
 }
 
+// Linear with rolling resistance, Hertz-Mindlin, and linear without rolling resistance (its
+// sphere pairs through the contact blocks).
 TEST(DemSystem, APileComesToRestWithNoEnergyGain) {
-  for (NormalModel model : {NormalModel::linear, NormalModel::hertz}) {
-    SCOPED_TRACE(int(model));
-    DemSystem d = box_of_spheres(3, model);
+  for (const auto& [model, rolling] :
+       {std::pair{NormalModel::linear, 0.12}, std::pair{NormalModel::hertz, 0.12},
+        std::pair{NormalModel::linear, 0.0}}) {
+    SCOPED_TRACE(int(model) + 10 * rolling);
+    DemSystem d = box_of_spheres(3, model, rolling);
     const double dt = d.stable_time_step();
     const double e0 = d.kinetic_energy() + d.potential_energy() + d.elastic_energy();
     const double scale = d.potential_energy();  // m g z summed: the energy that can be released
@@ -69,10 +75,11 @@ TEST(DemSystem, APileComesToRestWithNoEnergyGain) {
       deepest = std::min(deepest, d.spheres().position[i][2] - kRadius);
     }
     std::printf(
-        "DEM pile (%s): %zu spheres, %ld steps of %.2e s, %ld contacts, kinetic %.2e J, energy "
+        "DEM pile (%s, rolling %.2f): %zu spheres, %ld steps of %.2e s, %ld contacts, kinetic %.2e "
+        "J, energy "
         "%.4f -> %.4f J, largest rise above the lowest so far %.2e J\n",
-        model == NormalModel::hertz ? "Hertz-Mindlin" : "linear", d.spheres().size(), steps, dt,
-        d.contact_count(), d.kinetic_energy(), e0, e, worst_rise);
+        model == NormalModel::hertz ? "Hertz-Mindlin" : "linear", rolling, d.spheres().size(),
+        steps, dt, d.contact_count(), d.kinetic_energy(), e0, e, worst_rise);
     EXPECT_LT(d.kinetic_energy(), 1e-5 * scale);  // at rest (Hertz: 6.8e-5 J of 81 J)
     EXPECT_LT(e, e0 - 0.1 * scale);               // it fell and dissipated
     EXPECT_LE(worst_rise, 1e-9 * scale);
@@ -146,11 +153,13 @@ TEST(DemSystem, PeriodicImagesCollideAndThreadsGiveTheSameBits) {
   EXPECT_GT(d.spheres().velocity[0][0], 0.4);  // bounced back, e = 0.9 (capped: ~0.9)
   EXPECT_LT(d.spheres().velocity[1][0], -0.4);
 
-  // A dense periodic layer of 2000 spheres on a floor, 1 and 2 threads: bitwise equal.
-  const auto run = [](int threads) {
+  // A dense periodic layer of 2000 spheres on a floor, 1 and 2 threads: bitwise equal, with
+  // rolling resistance (contact_force) and without (the contact blocks).
+  const auto run = [](int threads, double rolling) {
     omp_set_num_threads(threads);
     DemConfig p;
     p.normal_stiffness = 1e6;
+    p.rolling_ratio = rolling;
     p.periodic = {true, true, false};
     p.box_lower = {0, 0, 0};
     p.box_upper = {1.0, 1.0, 2.0};
@@ -169,10 +178,12 @@ TEST(DemSystem, PeriodicImagesCollideAndThreadsGiveTheSameBits) {
     return sys.spheres().position;
   };
   const int threads = omp_get_max_threads();
-  const auto one = run(1), two = run(2);
-  omp_set_num_threads(threads);
-  ASSERT_EQ(one.size(), two.size());
-  for (std::size_t i = 0; i < one.size(); ++i) EXPECT_EQ(one[i], two[i]) << i;
+  for (const double rolling : {0.12, 0.0}) {
+    const auto one = run(1, rolling), two = run(2, rolling);
+    omp_set_num_threads(threads);
+    ASSERT_EQ(one.size(), two.size());
+    for (std::size_t i = 0; i < one.size(); ++i) EXPECT_EQ(one[i], two[i]) << rolling << " " << i;
+  }
 }
 
 namespace {

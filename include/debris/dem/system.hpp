@@ -116,6 +116,14 @@ class DemSystem {
   };
   void build_pairs();
   void compute_loads(double dt);
+  // compute_loads' first pass: each sphere's gravity, external loads and its pairs as the first
+  // body, and the second bodies' loads stored; any model, or in blocks of pairs for the linear
+  // model without rolling resistance (contact_block.hpp).
+  void compute_first_body_loads(double dt);
+  void compute_first_body_loads_in_blocks(double dt);
+  [[gnu::always_inline]] inline std::optional<ContactResult> pair_load(long p, const BodyMotion& b1,
+                                                                       double dt,
+                                                                       bool any_suppressed);
   void wrap(Vec3& x) const;
   Vec3 separation(const Vec3& a, const Vec3& b) const;  // a - b, minimum image
   // The pair's constants: the model's (base_) with the pair's m_e, R* and G_n.
@@ -150,6 +158,7 @@ class DemSystem {
   std::vector<SecondLoad> loads_;
   std::vector<std::uint32_t> slot_;  // per pair
   std::vector<Vec3> external_force_, external_torque_;
+  std::vector<std::int32_t> fixed_flags_;  // spheres_.fixed, as the contact blocks read it
   Vec3 wall_impulse_{};
   Vec3 wall_force_on_spheres() const;
   // Per sphere i: its pairs as the first body, pairs_[first_start_[i] .. first_start_[i + 1]),
