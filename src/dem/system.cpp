@@ -391,6 +391,22 @@ void DemSystem::suppress_duplicate_triangle_contacts() {
   }
 }
 
+// Sphere i's loads before its contacts: gravity and the held external loads.
+void DemSystem::start_loads(long i, Vec3& force, Vec3& torque) const {
+  force = spheres_.mass[i] * config_.gravity;
+  torque = {};
+  if (!external_force_.empty()) {
+    force += external_force_[i];
+    torque += external_torque_[i];
+  }
+}
+
+// Sphere i's summed loads as its first-body share; a fixed sphere keeps none.
+void DemSystem::store_loads(long i, const Vec3& force, const Vec3& torque) {
+  spheres_.force[i] = spheres_.fixed[i] ? Vec3{} : force;
+  spheres_.torque[i] = spheres_.fixed[i] ? Vec3{} : torque;
+}
+
 // Pair p's contact through contact_force, sphere i = pairs_[p].i moving as b1: its history and
 // the second body's load updated, nullopt when the bodies do not touch (a contact that has
 // ended forgets its history).
@@ -433,11 +449,8 @@ void DemSystem::compute_first_body_loads(double dt) {
   // loop: the kick and drift ran no faster on 2 threads than on 1.
 #pragma omp parallel for schedule(static) if (n > 1024)
   for (long i = 0; i < n; ++i) {
-    Vec3 force = spheres_.mass[i] * config_.gravity, torque{};
-    if (!external_force_.empty()) {
-      force += external_force_[i];
-      torque += external_torque_[i];
-    }
+    Vec3 force, torque;
+    start_loads(i, force, torque);
     const BodyMotion b1{spheres_.velocity[i], spheres_.angular_velocity[i]};
     for (long p = first_start_[i]; p < first_start_[i + 1]; ++p) {
       const auto r = pair_load(p, b1, dt, any_suppressed);
@@ -445,8 +458,7 @@ void DemSystem::compute_first_body_loads(double dt) {
       force += r->force;
       torque += r->torque_1;
     }
-    spheres_.force[i] = spheres_.fixed[i] ? Vec3{} : force;
-    spheres_.torque[i] = spheres_.fixed[i] ? Vec3{} : torque;
+    store_loads(i, force, torque);
   }
 }
 
@@ -457,18 +469,11 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
   const long n = static_cast<long>(spheres_.size());
   if (n == 0) return;
   const bool any_suppressed = !walls_.triangles.empty();
-  ContactBlockInput in{};
-  in.position = spheres_.position.data()->data();
-  in.velocity = spheres_.velocity.data()->data();
-  in.angular_velocity = spheres_.angular_velocity.data()->data();
-  in.radius = spheres_.radius.data();
-  in.mass = spheres_.mass.data();
   fixed_flags_.assign(spheres_.fixed.begin(), spheres_.fixed.end());
-  in.fixed = fixed_flags_.data();
+  ContactBlockInput in = contact_block_spheres(spheres_, fixed_flags_.data());
   static_assert(sizeof(Pair) == 2 * sizeof(std::uint32_t));
   in.pairs = pairs_.empty() ? nullptr : &pairs_.front().i;  // read only where there are pairs
   in.history = history_.data();
-  in.spheres = static_cast<std::uint32_t>(n);
   in.normal_stiffness = base_.normal_stiffness;
   in.tangential_stiffness = base_.tangential_stiffness;
   in.friction = base_.friction;
@@ -486,18 +491,8 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
     // its pairs (consecutive) come, stored when the next sphere's first pair does.
     long sphere = begin;
     Vec3 force{}, torque{};
-    const auto start = [&](long i) {
-      force = spheres_.mass[i] * config_.gravity;
-      torque = {};
-      if (!external_force_.empty()) {
-        force += external_force_[i];
-        torque += external_torque_[i];
-      }
-    };
-    const auto finish = [&](long i) {
-      spheres_.force[i] = spheres_.fixed[i] ? Vec3{} : force;
-      spheres_.torque[i] = spheres_.fixed[i] ? Vec3{} : torque;
-    };
+    const auto start = [&](long i) { start_loads(i, force, torque); };
+    const auto finish = [&](long i) { store_loads(i, force, torque); };
     if (begin < end) start(begin);
     ContactBlockOutput out;
     const long last = first_start_[end];

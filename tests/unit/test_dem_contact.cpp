@@ -297,16 +297,9 @@ TEST(DemContactBlock, MatchesContactForcePairByPair) {
   const std::vector<std::int32_t> fixed(s.fixed.begin(), s.fixed.end());
   for (const double damping_rate : {0.0, 50.0}) {
     SCOPED_TRACE(damping_rate);
-    ContactBlockInput in{};
-    in.position = s.position.data()->data();
-    in.velocity = s.velocity.data()->data();
-    in.angular_velocity = s.angular_velocity.data()->data();
-    in.radius = s.radius.data();
-    in.mass = s.mass.data();
-    in.fixed = fixed.data();
+    ContactBlockInput in = contact_block_spheres(s, fixed.data());
     in.pairs = pairs.data();
     in.history = history.data();
-    in.spheres = spheres;
     in.normal_stiffness = 2e5;
     in.tangential_stiffness = 2.0 / 7.0 * 2e5;
     in.friction = 0.5;

@@ -6,6 +6,7 @@
 // rolling resistance, and contact_force for everything else.
 #include <cstdint>
 
+#include "debris/dem/bodies.hpp"
 #include "debris/dem/contact_model.hpp"
 
 namespace debris::dem {
@@ -25,6 +26,20 @@ struct ContactBlockInput {
   // Periods of the periodic axes (0 along closed ones): the minimum image.
   double period[3];
 };
+
+// The sphere fields of a ContactBlockInput from a sphere set, with `fixed` its fixity flags as
+// 32-bit words (the rest is the caller's).
+inline ContactBlockInput contact_block_spheres(const SphereSet& s, const std::int32_t* fixed) {
+  ContactBlockInput in{};
+  in.position = s.position.data()->data();
+  in.velocity = s.velocity.data()->data();
+  in.angular_velocity = s.angular_velocity.data()->data();
+  in.radius = s.radius.data();
+  in.mass = s.mass.data();
+  in.fixed = fixed;
+  in.spheres = static_cast<std::uint32_t>(s.size());
+  return in;
+}
 
 inline constexpr int kContactBlock = 64;
 

@@ -121,6 +121,9 @@ class DemSystem {
   // model without rolling resistance (contact_block.hpp).
   void compute_first_body_loads(double dt);
   void compute_first_body_loads_in_blocks(double dt);
+  // Inlined: the pair loops keep the sums in registers.
+  [[gnu::always_inline]] inline void start_loads(long i, Vec3& force, Vec3& torque) const;
+  [[gnu::always_inline]] inline void store_loads(long i, const Vec3& force, const Vec3& torque);
   [[gnu::always_inline]] inline std::optional<ContactResult> pair_load(long p, const BodyMotion& b1,
                                                                        double dt,
                                                                        bool any_suppressed);

@@ -170,13 +170,9 @@ inline std::vector<long> cell_groups(const GridGeometry& grid,
   const std::uint32_t nx = static_cast<std::uint32_t>(grid.cells[0]);
   const auto group_of = [&](std::uint32_t c) { return c / nx * nx + c % nx / kGroup; };
   const long n = static_cast<long>(cell.size());
-  // Where a group starts, marked in parallel (the divisions), then gathered in order.
-  std::vector<std::uint8_t> starts(static_cast<std::size_t>(n));
-#pragma omp parallel for schedule(static)
-  for (long k = 0; k < n; ++k) starts[k] = k == 0 || group_of(cell[k]) != group_of(cell[k - 1]);
   std::vector<long> first;
   for (long k = 0; k < n; ++k) {
-    if (starts[k]) first.push_back(k);
+    if (k == 0 || group_of(cell[k]) != group_of(cell[k - 1])) first.push_back(k);
   }
   first.push_back(n);
   return first;
