@@ -48,7 +48,8 @@ struct FluidLoop {
   const GridGeometry& grid;
   const ParticleSet& f;
   const CellRanges& fluid_cells;
-  MarkerCells walls, bodies;
+  MarkerCells walls;
+  BodyMarkers bodies;
   const FluidForceParameters& p;
   Kernel kernel;
   double support2, eta2, mu_sum;
@@ -218,8 +219,7 @@ struct FluidLoop {
 
   // f_k = -sum_i m_i a_ik for every marker k of `set`, its fluid neighbours gathered in packing
   // order (section 10.2).
-  void reactions(MarkerCells set, double* force_x, double* force_y, double* force_z) const {
-    const MarkerSet& m = *set.markers;
+  void reactions(const MarkerSet& m, double* force_x, double* force_y, double* force_z) const {
     for_each_marker_with_fluid(
         grid, fluid_cells, f, m, p.fluid_reach, [&](long k, CellCandidates& c) {
           const double xk = m.x[k], yk = m.y[k], zk = m.z[k];
@@ -286,12 +286,16 @@ struct FluidLoop {
         std::array<double, 3> lo, hi;
         bounding_box(f.x.data(), f.y.data(), f.z.data(), b, e, lo, hi);
         fluid.pack(grid, fluid_cells, f.x.data(), f.y.data(), f.z.data(), lo, hi, p.fluid_reach);
-        for (auto [set, c] : {std::pair{walls, &wall_markers}, std::pair{bodies, &body_markers}}) {
-          c->count = 0;
-          if (set.empty() || (set.near && !set.near[first])) continue;
-          const MarkerSet& m = *set.markers;
-          c->pack(grid, *set.cells, m.x.data(), m.y.data(), m.z.data(), lo, hi, support);
+        wall_markers.count = 0;
+        if (!walls.empty() && (!walls.near || walls.near[first])) {
+          const MarkerSet& m = *walls.markers;
+          wall_markers.pack(grid, *walls.cells, m.x.data(), m.y.data(), m.z.data(), lo, hi,
+                            support);
         }
+        body_markers.count = 0;
+        if (!bodies.empty())
+          body_markers.pack(grid, *bodies.grids, static_cast<std::uint32_t>(first), lo, hi,
+                            support);
         for (long i = b; i < e; ++i) {
           Accumulator acc = fluid_pairs(i, fluid, terms, inv_rho.data(), p_rho2.data());
           if (!walls.empty()) marker_pairs(i, wall_markers, *walls.markers, terms, acc);
@@ -312,7 +316,7 @@ struct FluidLoop {
 // them); `body` runs it.
 template <typename Kernel, bool kDiffusion, bool kLaminar, typename Body>
 auto with_loop(const GridGeometry& grid, const ParticleSet& fluid, const CellRanges& fluid_cells,
-               MarkerCells walls, MarkerCells bodies, const FluidForceParameters& p, Body&& body) {
+               MarkerCells walls, BodyMarkers bodies, const FluidForceParameters& p, Body&& body) {
   // eta^2 = 0.01 h^2 (notation of physics/sph-dem.md); mu_i + mu_j = 2 mu for one fluid.
   const FluidLoop<Kernel, kDiffusion, kLaminar> loop{grid,
                                                      fluid,
@@ -329,7 +333,7 @@ auto with_loop(const GridGeometry& grid, const ParticleSet& fluid, const CellRan
 
 template <typename Body>
 auto dispatch(const GridGeometry& grid, const ParticleSet& fluid, const CellRanges& fluid_cells,
-              MarkerCells walls, MarkerCells bodies, const FluidForceParameters& p, Body&& body) {
+              MarkerCells walls, BodyMarkers bodies, const FluidForceParameters& p, Body&& body) {
   const bool diffusion = p.delta > 0, laminar = p.viscosity > 0;
   const auto options = [&]<typename Kernel>() {
     if (diffusion && laminar)
@@ -347,21 +351,21 @@ auto dispatch(const GridGeometry& grid, const ParticleSet& fluid, const CellRang
 }  // namespace
 
 long fluid_forces(const GridGeometry& grid, ParticleSet& fluid, const CellRanges& fluid_cells,
-                  MarkerCells walls, MarkerCells bodies, const FluidForceParameters& p) {
+                  MarkerCells walls, BodyMarkers bodies, const FluidForceParameters& p) {
   return dispatch(grid, fluid, fluid_cells, walls, bodies, p,
                   [&](const auto& loop) { return loop.run(fluid); });
 }
 
 void marker_reactions(const GridGeometry& grid, const ParticleSet& fluid,
-                      const CellRanges& fluid_cells, MarkerCells markers,
+                      const CellRanges& fluid_cells, const MarkerSet& markers,
                       const FluidForceParameters& p, std::vector<double>& force_x,
                       std::vector<double>& force_y, std::vector<double>& force_z) {
-  const std::size_t n = markers.empty() ? 0 : markers.markers->size();
+  const std::size_t n = markers.size();
   force_x.assign(n, 0.0);
   force_y.assign(n, 0.0);
   force_z.assign(n, 0.0);
   if (n == 0) return;
-  dispatch(grid, fluid, fluid_cells, {}, markers, p, [&](const auto& loop) {
+  dispatch(grid, fluid, fluid_cells, {}, {}, p, [&](const auto& loop) {
     loop.reactions(markers, force_x.data(), force_y.data(), force_z.data());
     return 0;
   });

@@ -322,10 +322,10 @@ void ParticleSolver::evaluate_forces() {
                            support + drift_, eos_, config_.gravity,
                            boulder_markers_.acceleration());
   }
-  const MarkerCells walls{&markers_, &marker_cells_, near_walls_.data()},
-      body_cells{&bodies, &boulder_markers_.cells(), boulder_markers_.near_bodies().data()};
+  const MarkerCells walls{&markers_, &marker_cells_, near_walls_.data()};
+  const BodyMarkers body_markers{&bodies, &boulder_markers_.grids()};
   const auto start = std::chrono::steady_clock::now();
-  pairs_ = fluid_forces(grid_, fluid_, fluid_cells_, walls, body_cells, force_parameters_);
+  pairs_ = fluid_forces(grid_, fluid_, fluid_cells_, walls, body_markers, force_parameters_);
   if (!plates_.empty()) {
     add_plate_forces(fluid_, plates_, plate_integrals_, force_parameters_, eos_, config_.spacing,
                      backstop_dt_, plate_loads_);
@@ -339,8 +339,7 @@ void ParticleSolver::update_boulder_loads() const {
   // The SPH loads on the boulders: the reactions of their marker pairs (section 10.1).
   const sph::MarkerSet& bodies = boulder_markers_.markers();
   std::vector<double> fx, fy, fz;
-  marker_reactions(grid_, fluid_, fluid_cells_, {&bodies, &boulder_markers_.cells()},
-                   force_parameters_, fx, fy, fz);
+  marker_reactions(grid_, fluid_, fluid_cells_, bodies, force_parameters_, fx, fy, fz);
   boulder_markers_.body_loads(fx, fy, fz, dem_->spheres().size(), boulder_force_, boulder_torque_);
   boulder_loads_current_ = true;
 }
@@ -422,8 +421,7 @@ void ParticleSolver::advance(double dt) {
   if (config_.record_wall_impulse && markers_.size() > 0) {
     // The corrector moves the fluid with these loads: the walls' share, -dt sum_k f_k.
     std::vector<double> fx, fy, fz;
-    marker_reactions(grid_, fluid_, fluid_cells_, {&markers_, &marker_cells_}, force_parameters_,
-                     fx, fy, fz);
+    marker_reactions(grid_, fluid_, fluid_cells_, markers_, force_parameters_, fx, fy, fz);
     for (std::size_t k = 0; k < fx.size(); ++k)
       fluid_wall_impulse_ -= dt * dem::Vec3{fx[k], fy[k], fz[k]};
   }
@@ -678,8 +676,7 @@ std::vector<io::Gauge> ParticleSolver::gauges() const {
   if (markers_.size() > 0 && wall_count_ > 0) {
     // The fluid's force on each wall: the reactions on its markers (section 5).
     std::vector<double> fx, fy, fz;
-    marker_reactions(grid_, fluid_, fluid_cells_, {&markers_, &marker_cells_}, force_parameters_,
-                     fx, fy, fz);
+    marker_reactions(grid_, fluid_, fluid_cells_, markers_, force_parameters_, fx, fy, fz);
     for (std::size_t k = 0; k < markers_.size(); ++k)
       wall_force[markers_.wall[k]] += dem::Vec3{fx[k], fy[k], fz[k]};
   }

@@ -586,3 +586,88 @@ TEST(SphNeighbourGrid, GroupsFarFromTheMarkersHaveNoMarkerInReach) {
     EXPECT_GT(skipped, g.cell_count() / 5);
   }
 }
+
+// The body markers a fluid group packs (physics/sph-dem.md section 10.2) are exactly the
+// markers and periodic images within the support of the group's box, for every group of the
+// grid: bodies inside the box, across a periodic face, across a periodic edge, partly below a
+// closed face (markers clamped into its edge cells), and small ones scattered. Markers are given
+// about their body's centre wrapped into the grid, bodies interleaved in the input.
+TEST(SphNeighbourGrid, BodyMarkersPackedForAGroupAreExactlyThoseInReach) {
+  constexpr double kSkin = 0.4;
+  const double reach = kSupport * (1 + 0.5 * kSkin), drift = reach - kSupport;
+  for (const Axes periodic : {Axes{false, false, false}, Axes{true, true, false}}) {
+    const Vec3 lower = kLower, upper{kLower[0] + 1.2, kLower[1] + 0.8, kLower[2] + 0.8};
+    const GridGeometry g = GridGeometry::make(lower, upper, periodic, 0.5 * kSupport, reach);
+    std::vector<Vec3> centres{{lower[0] + 0.5, lower[1] + 0.4, lower[2] + 0.4},
+                              {lower[0] + 0.02, lower[1] + 0.4, lower[2] + 0.5},
+                              {upper[0] - 0.03, upper[1] - 0.01, lower[2] + 0.3},
+                              {lower[0] + 0.8, lower[1] + 0.2, lower[2] + 0.03}};
+    std::vector<double> spread(centres.size(), 0.08);
+    // And small bodies scattered, some just past a coarse cell from a group.
+    std::mt19937_64 rng(11);
+    const Points small = random_points(40, lower, upper, 13);
+    for (std::size_t b = 0; b < small.size(); ++b) {
+      centres.push_back({small.x[b], small.y[b], small.z[b]});
+      spread.push_back(0.01);
+    }
+    std::vector<std::uint32_t> body;
+    std::vector<double> px, py, pz;
+    for (int k = 0; k < 800; ++k) {
+      const std::uint32_t b = static_cast<std::uint32_t>(k % centres.size());
+      std::uniform_real_distribution<double> u(-spread[b], spread[b]);
+      body.push_back(b);
+      px.push_back(centres[b][0] + u(rng));
+      py.push_back(centres[b][1] + u(rng));
+      pz.push_back(centres[b][2] + u(rng));
+    }
+    BodyGrids grids;
+    const std::vector<std::uint32_t> order =
+        grids.sort(g, body, px, py, pz, centres.size(), kSupport, static_cast<int>(kGroupCells));
+    // By body, stable within a cell of the body's grid.
+    for (std::size_t k = 1; k < order.size(); ++k) {
+      ASSERT_LE(body[order[k - 1]], body[order[k]]);
+      ASSERT_EQ(grids.x[k], px[order[k]]);
+    }
+    using Candidate = std::array<double, 4>;  // index, then the position with its shift
+    CellCandidates c;
+    long groups_with_markers = 0;
+    for (long cell = 0; cell < g.cell_count(); ++cell) {
+      const long ix = cell % g.cells[0], iy = cell / g.cells[0] % g.cells[1],
+                 iz = cell / g.cells[0] / g.cells[1];
+      const long last = std::min<long>(ix + kGroupCells, g.cells[0]);  // the group's cells
+      const std::array<double, 3> lo{g.lower[0] + ix * g.cell_size[0] - drift,
+                                     g.lower[1] + iy * g.cell_size[1] - drift,
+                                     g.lower[2] + iz * g.cell_size[2] - drift};
+      const std::array<double, 3> hi{g.lower[0] + last * g.cell_size[0] + drift,
+                                     g.lower[1] + (iy + 1) * g.cell_size[1] + drift,
+                                     g.lower[2] + (iz + 1) * g.cell_size[2] + drift};
+      c.pack(g, grids, static_cast<std::uint32_t>(cell), lo, hi, kSupport);
+      std::vector<Candidate> packed, expected;
+      for (int n = 0; n < c.count; ++n)
+        packed.push_back({static_cast<double>(c.j[n]), c.x[n], c.y[n], c.z[n]});
+      for (std::size_t k = 0; k < grids.x.size(); ++k) {
+        const Vec3 p{grids.x[k], grids.y[k], grids.z[k]};
+        for (double sx : {0.0, -(upper[0] - lower[0]), upper[0] - lower[0]}) {
+          for (double sy : {0.0, -(upper[1] - lower[1]), upper[1] - lower[1]}) {
+            if ((sx != 0 && !periodic[0]) || (sy != 0 && !periodic[1])) continue;
+            const Vec3 q{p[0] + sx, p[1] + sy, p[2]};
+            double d2 = 0;
+            for (int a = 0; a < 3; ++a) {
+              const double gap = std::max({lo[a] - q[a], q[a] - hi[a], 0.0});
+              d2 += gap * gap;
+            }
+            if (d2 < kSupport * kSupport)
+              expected.push_back({static_cast<double>(k), q[0], q[1], q[2]});
+          }
+        }
+      }
+      std::sort(packed.begin(), packed.end());
+      std::sort(expected.begin(), expected.end());
+      ASSERT_EQ(packed, expected) << "group at cell " << cell;
+      groups_with_markers += !expected.empty();
+    }
+    // Not vacuous: many groups meet markers, many do not.
+    EXPECT_GT(groups_with_markers, g.cell_count() / 20);
+    EXPECT_LT(groups_with_markers, g.cell_count() * 9 / 10);
+  }
+}

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "debris/dem/bodies.hpp"
+#include "debris/sph/body_grids.hpp"
 #include "debris/sph/neighbour_grid.hpp"
 #include "debris/sph/particles.hpp"
 #include "debris/sph/walls.hpp"
@@ -36,19 +37,14 @@ class BoulderMarkers {
 
   std::size_t size() const { return body_.size(); }
   // Places every marker at its body's pose: x_k = X + Q r_k (wrapped along periodic axes),
-  // v_k = V + w x Q r_k, a_k = A + alpha x Q r_k + w x (w x Q r_k) (section 10.2); then sorts
-  // them by cell of `grid` for the pair loops, which search within `support`. The markers
-  // fill a small part of the grid, so the sort is by key (O(M log M), not O(cells)) and the
-  // cell ranges are written only near the bodies, where near_bodies() marks the cells that a
-  // search reaching the markers may start from; elsewhere the ranges are stale and unread.
+  // v_k = V + w x Q r_k, a_k = A + alpha x Q r_k + w x (w x Q r_k) (section 10.2); then orders
+  // them by body, and by cell of the body's own grid within it (sph::BodyGrids, O(M)), for
+  // the fluid loop, which searches within `support` of groups of cells of `grid`.
   void place(const sph::GridGeometry& grid, const std::vector<BodyPose>& poses, double support);
 
   const sph::MarkerSet& markers() const { return placed_; }
   sph::MarkerSet& markers() { return placed_; }
-  const sph::CellRanges& cells() const { return cells_; }
-  // Per grid cell: 1 where a fluid group starting in it may have body markers within the
-  // support (the fluid loop packs the body markers there only).
-  const std::vector<std::uint8_t>& near_bodies() const { return near_; }
+  const sph::BodyGrids& grids() const { return grids_; }
   sph::MarkerAcceleration acceleration() const {
     return {acceleration_x_.data(), acceleration_y_.data(), acceleration_z_.data()};
   }
@@ -66,13 +62,10 @@ class BoulderMarkers {
   std::vector<std::uint32_t> body_;
   std::vector<dem::Vec3> offset_;
   std::vector<double> volume_;
-  std::vector<double> extent_;             // per body: the largest |r_k| + a spacing
-  std::vector<std::uint32_t> near_cells_;  // the cells set in near_ by the last placement
-  std::vector<std::uint8_t> near_;
-  // In placed (cell) order: the markers, their cell ranges, the index into body_/offset_, the
-  // world-frame arm Q r_k, and the rigid acceleration.
+  // In placed order (by body, and by cell of its grid): the markers, their grids, the index into
+  // body_/offset_, the world-frame arm Q r_k, and the rigid acceleration.
   sph::MarkerSet placed_;
-  sph::CellRanges cells_;
+  sph::BodyGrids grids_;
   std::vector<std::uint32_t> source_;
   std::vector<dem::Vec3> arm_;
   std::vector<double> acceleration_x_, acceleration_y_, acceleration_z_;

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "debris/sph/body_grids.hpp"
 #include "debris/sph/config.hpp"
 #include "debris/sph/neighbour_grid.hpp"
 #include "debris/sph/particles.hpp"
@@ -26,8 +27,8 @@ struct FluidForceParameters {
   std::array<double, 3> gravity{};
 };
 
-// A set of boundary markers, sorted by cell, with its cell ranges: the fixed walls (section 5)
-// or the markers of the moving bodies (section 10.2). Null or empty: none.
+// A set of boundary markers, sorted by cell, with its cell ranges: the fixed walls (section 5).
+// Null or empty: none.
 struct MarkerCells {
   const MarkerSet* markers = nullptr;
   const CellRanges* cells = nullptr;
@@ -37,11 +38,19 @@ struct MarkerCells {
   bool empty() const { return markers == nullptr || markers->size() == 0; }
 };
 
+// The markers of the moving bodies (section 10.2), in their bodies' grids, indexed for searches
+// within the support from groups of kGroupCells fluid cells. Null or empty: none.
+struct BodyMarkers {
+  const MarkerSet* markers = nullptr;
+  const BodyGrids* grids = nullptr;
+  bool empty() const { return markers == nullptr || markers->size() == 0; }
+};
+
 // Sets ax, ay, az and density_rate of every fluid particle from the current x, v, density,
 // pressure and sound_speed (and the markers' extrapolated state). Returns the number of
 // interacting ordered pairs (r < 2h), fluid-fluid plus fluid-marker.
 long fluid_forces(const GridGeometry& grid, ParticleSet& fluid, const CellRanges& fluid_cells,
-                  MarkerCells walls, MarkerCells bodies, const FluidForceParameters& p);
+                  MarkerCells walls, BodyMarkers bodies, const FluidForceParameters& p);
 
 // The pair loop takes the fluid cells in groups of this many along x; a group shares its
 // packed candidates.
@@ -55,12 +64,13 @@ inline constexpr long kGroupCells = 3;
 std::vector<std::uint8_t> groups_near_markers(const GridGeometry& grid,
                                               const CellRanges& marker_cells, double reach);
 
-// The reaction of the fluid on every marker of `markers` (section 10.2): f_k = -sum_i m_i a_ik
-// over the fluid neighbours i of marker k, where a_ik is the acceleration fluid_forces gives i
-// from k, computed by the same function, so that each pair's force and reaction cancel. Writes
-// one force (N) per marker, in marker order, to force_x, force_y, force_z.
+// The reaction of the fluid on every marker of `markers` (section 10.2; sorted as for
+// for_each_marker_with_fluid): f_k = -sum_i m_i a_ik over the fluid neighbours i of marker k,
+// where a_ik is the acceleration fluid_forces gives i from k, computed by the same function,
+// so that each pair's force and reaction cancel. Writes one force (N) per marker, in marker
+// order, to force_x, force_y, force_z.
 void marker_reactions(const GridGeometry& grid, const ParticleSet& fluid,
-                      const CellRanges& fluid_cells, MarkerCells markers,
+                      const CellRanges& fluid_cells, const MarkerSet& markers,
                       const FluidForceParameters& p, std::vector<double>& force_x,
                       std::vector<double>& force_y, std::vector<double>& force_z);
 

@@ -10,6 +10,7 @@
 #include <immintrin.h>
 #endif
 
+#include "debris/sph/body_grids.hpp"
 #include "debris/sph/neighbour_grid.hpp"
 #include "debris/sph/particles.hpp"
 
@@ -43,19 +44,37 @@ struct CellCandidates {
     for_each_candidate_run_box(
         grid, ranges, lo, hi, reach,
         [&](std::uint32_t b, std::uint32_t e, double sx, double sy, double sz) {
-          reserve(static_cast<std::size_t>(count) + (e - b));
-          std::uint32_t* __restrict cj = j.data() + count;
-          double* __restrict cx = x.data() + count;
-          double* __restrict cy = y.data() + count;
-          double* __restrict cz = z.data() + count;
-          const std::uint32_t n = e - b;
-          for (std::uint32_t k = 0; k < n; ++k) {
-            cj[k] = b + k;
-            cx[k] = px[b + k] + sx;
-            cy[k] = py[b + k] + sy;
-            cz[k] = pz[b + k] + sz;
-          }
-          count += static_cast<int>(n);
+          append(b, e, px, py, pz, {sx, sy, sz});
+        });
+  }
+
+  // Packs the body markers of `m` (and their periodic images) within `reach` of the box
+  // [lo, hi] of a fluid group starting at the fluid's grid cell `first`: those of the bodies'
+  // grid cells near the box, each tested by its distance to the box.
+  void pack(const GridGeometry& fluid, const BodyGrids& m, std::uint32_t first,
+            const std::array<double, 3>& lo, const std::array<double, 3>& hi, double reach) {
+    count = 0;
+    const double reach2 = reach * reach;
+    for_each_body_image_near(
+        fluid, m, first, lo, hi, reach, [&](std::uint32_t body, const std::array<double, 3>& s) {
+          // The box in the frame of the body's markers (their positions are x + s).
+          const std::array<double, 3> body_lo{lo[0] - s[0], lo[1] - s[1], lo[2] - s[2]},
+              body_hi{hi[0] - s[0], hi[1] - s[1], hi[2] - s[2]};
+          for_each_body_run(m.grid[body], m.cells[body], body_lo, body_hi, reach,
+                            [&](std::uint32_t b, std::uint32_t e) {
+                              reserve(static_cast<std::size_t>(count) + (e - b));
+                              for (std::uint32_t k = b; k < e; ++k) {
+                                const double px = m.x[k], py = m.y[k], pz = m.z[k];
+                                const double gx = std::max({body_lo[0] - px, px - body_hi[0], 0.0});
+                                const double gy = std::max({body_lo[1] - py, py - body_hi[1], 0.0});
+                                const double gz = std::max({body_lo[2] - pz, pz - body_hi[2], 0.0});
+                                j[count] = k;
+                                x[count] = px + s[0];
+                                y[count] = py + s[1];
+                                z[count] = pz + s[2];
+                                count += gx * gx + gy * gy + gz * gz < reach2;
+                              }
+                            });
         });
   }
 
@@ -100,6 +119,24 @@ struct CellCandidates {
   }
 
  private:
+  // Appends the points b .. e-1 of the set at (px, py, pz), shifted by `shift`.
+  void append(std::uint32_t b, std::uint32_t e, const double* px, const double* py,
+              const double* pz, const std::array<double, 3>& shift) {
+    reserve(static_cast<std::size_t>(count) + (e - b));
+    std::uint32_t* __restrict cj = j.data() + count;
+    double* __restrict cx = x.data() + count;
+    double* __restrict cy = y.data() + count;
+    double* __restrict cz = z.data() + count;
+    const std::uint32_t n = e - b;
+    for (std::uint32_t k = 0; k < n; ++k) {
+      cj[k] = b + k;
+      cx[k] = px[b + k] + shift[0];
+      cy[k] = py[b + k] + shift[1];
+      cz[k] = pz[b + k] + shift[2];
+    }
+    count += static_cast<int>(n);
+  }
+
 #ifdef __AVX2__
   // For each 4-bit hit mask, the positions of its set bits, packed to the front.
   static constexpr auto kCompaction = [] {
@@ -162,8 +199,9 @@ inline void bounding_box(const double* x, const double* y, const double* z, long
   }
 }
 
-// Groups of a cell-sorted point set (markers) that share packed candidates: the points in
-// 3 consecutive cells along x. Returns the first point of each group, then the set's size.
+// Groups of a point set (markers) sorted by cell, or by cell within runs (the markers of each
+// body), that share packed candidates: consecutive points in 3 consecutive cells along x. Returns
+// the first point of each group, then the set's size.
 inline std::vector<long> cell_groups(const GridGeometry& grid,
                                      const std::vector<std::uint32_t>& cell) {
   constexpr std::uint32_t kGroup = 3;
@@ -195,10 +233,10 @@ inline void bounding_box_parallel(const double* x, const double* y, const double
   hi = {x1, y1, z1};
 }
 
-// Calls visit(k, candidates) for every marker k of the cell-sorted set `m`, in parallel over
-// the groups of cell_groups: each group packs once the fluid within `reach` of its bounding
-// box, and its markers select their neighbours from that (extrapolation, reactions). A group
-// farther than `reach` from the fluid's bounding box along a closed axis has no fluid
+// Calls visit(k, candidates) for every marker k of the set `m` (sorted as for cell_groups), in
+// parallel over the groups of cell_groups: each group packs once the fluid within `reach` of its
+// bounding box, and its markers select their neighbours from that (extrapolation, reactions). A
+// group farther than `reach` from the fluid's bounding box along a closed axis has no fluid
 // neighbour: its markers are visited with no candidates, without the search of its cells.
 template <typename Visit>
 void for_each_marker_with_fluid(const GridGeometry& grid, const CellRanges& fluid_cells,

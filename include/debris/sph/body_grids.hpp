@@ -1,0 +1,123 @@
+#pragma once
+// The markers of moving bodies indexed for the fluid loop's searches (physics/sph-dem.md
+// sections 3, 10.2): each body's markers in the cells of a small grid of its own, aligned with
+// the fluid's and just covering the body, and a coarse grid listing the bodies near each of
+// its cells. A fluid group searches the bodies listed at its first cell, each in its own grid,
+// instead of a table over every cell of the fluid's grid, which the few bodies barely occupy.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "debris/sph/neighbour_grid.hpp"
+
+namespace debris::sph {
+
+struct Bounds {
+  std::array<double, 3> lo{}, hi{};
+};
+
+// The squared distance from the box `b` shifted by `shift` to the box [lo, hi].
+inline double squared_gap(const Bounds& b, const std::array<double, 3>& shift,
+                          const std::array<double, 3>& lo, const std::array<double, 3>& hi) {
+  double d2 = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double s = b.lo[a] + shift[a], t = b.hi[a] + shift[a];
+    const double g = t < lo[a] ? lo[a] - t : s > hi[a] ? s - hi[a] : 0.0;
+    d2 += g * g;
+  }
+  return d2;
+}
+
+struct BodyGrids {
+  // Cells of the fluid's grid per coarse cell along each axis.
+  static constexpr int kCoarse = 8;
+
+  // Per marker, in sorted order: its position about its body's centre wrapped into the fluid's
+  // grid, so that a body's markers stay together where it crosses a periodic face (its images
+  // are found by shifting the whole body).
+  std::vector<double> x, y, z;
+  // Per body: the bounds of its markers, its grid (closed on every axis) and the markers in
+  // each cell of it (indices into the sorted markers).
+  std::vector<Bounds> bounds;
+  std::vector<GridGeometry> grid;
+  std::vector<CellRanges> cells;
+  // Per coarse cell, the bodies an image of which comes within the reach of a box that a fluid
+  // group starting in the coarse cell may have: [coarse_first[c], [c + 1]) in coarse_body.
+  std::array<int, 3> coarse_cells{};
+  std::vector<std::uint32_t> coarse_first, coarse_body;
+
+  // Sorts the markers at (px, py, pz) (positions as for x, y, z) of the bodies `body` by body,
+  // and by cell of the body's grid within it (stable), and indexes them for searches within
+  // `reach` from groups of cells of `fluid` spanning `group_cells` cells from their first
+  // along any axis. Returns the permutation: sorted marker k is marker order[k].
+  std::vector<std::uint32_t> sort(const GridGeometry& fluid, const std::vector<std::uint32_t>& body,
+                                  const std::vector<double>& px, const std::vector<double>& py,
+                                  const std::vector<double>& pz, std::size_t bodies, double reach,
+                                  int group_cells);
+  std::size_t bytes() const;
+};
+
+// Calls visit(body, shift) for every body listed at the coarse cell of the fluid's grid cell
+// `first` and each periodic image of it (shift added to its markers' positions) whose bounds
+// come within `reach` of the box [lo, hi].
+template <typename Visit>
+void for_each_body_image_near(const GridGeometry& fluid, const BodyGrids& m, std::uint32_t first,
+                              const std::array<double, 3>& lo, const std::array<double, 3>& hi,
+                              double reach, Visit&& visit) {
+  const std::uint32_t nx = static_cast<std::uint32_t>(fluid.cells[0]),
+                      ny = static_cast<std::uint32_t>(fluid.cells[1]), k = BodyGrids::kCoarse;
+  const std::uint32_t cx = static_cast<std::uint32_t>(m.coarse_cells[0]),
+                      cy = static_cast<std::uint32_t>(m.coarse_cells[1]);
+  const std::uint32_t coarse =
+      (first / (nx * ny) / k * cy + first / nx % ny / k) * cx + first % nx / k;
+  const double reach2 = reach * reach;
+  for (std::uint32_t n = m.coarse_first[coarse]; n < m.coarse_first[coarse + 1]; ++n) {
+    const std::uint32_t b = m.coarse_body[n];
+    const Bounds& box = m.bounds[b];
+    // Per axis, the images (0, then -period and +period along a periodic axis) within reach.
+    std::array<std::array<double, 3>, 3> shifts{};
+    std::array<int, 3> images{};
+    for (int a = 0; a < 3; ++a) {
+      const double period = fluid.upper[a] - fluid.lower[a];
+      for (const double s : {0.0, -period, period}) {
+        if (s != 0.0 && !fluid.periodic[a]) break;
+        if (box.hi[a] + s < lo[a] - reach || box.lo[a] + s > hi[a] + reach) continue;
+        shifts[a][images[a]++] = s;
+      }
+    }
+    for (int i = 0; i < images[0]; ++i) {
+      for (int j = 0; j < images[1]; ++j) {
+        for (int l = 0; l < images[2]; ++l) {
+          const std::array<double, 3> shift{shifts[0][i], shifts[1][j], shifts[2][l]};
+          if (squared_gap(box, shift, lo, hi) < reach2) visit(b, shift);
+        }
+      }
+    }
+  }
+}
+
+// Calls visit(begin, end) for the runs of markers of one body grid `g` (its ranges `r`) in
+// the cells that the box [lo, hi] widened by `reach` covers, one run per row of cells (y, z).
+template <typename Visit>
+void for_each_body_run(const GridGeometry& g, const CellRanges& r, const std::array<double, 3>& lo,
+                       const std::array<double, 3>& hi, double reach, Visit&& visit) {
+  std::array<int, 3> k0{}, k1{};
+  for (int a = 0; a < 3; ++a) {
+    k0[a] =
+        std::max(0, static_cast<int>(std::floor((lo[a] - reach - g.lower[a]) / g.cell_size[a])));
+    k1[a] = std::min(g.cells[a] - 1,
+                     static_cast<int>(std::floor((hi[a] + reach - g.lower[a]) / g.cell_size[a])));
+    if (k0[a] > k1[a]) return;
+  }
+  for (int kz = k0[2]; kz <= k1[2]; ++kz) {
+    for (int ky = k0[1]; ky <= k1[1]; ++ky) {
+      const std::size_t row = (static_cast<std::size_t>(kz) * g.cells[1] + ky) * g.cells[0];
+      const std::uint32_t begin = r.start[row + k0[0]], end = r.start[row + k1[0] + 1];
+      if (begin < end) visit(begin, end);
+    }
+  }
+}
+
+}  // namespace debris::sph
