@@ -79,8 +79,8 @@ void force_evaluation(benchmark::State& state, bool boulders) {
   long pairs = 0;
   double loop_seconds = 0;
   for (auto _ : state) {
-    s.evaluate_forces();
-    if (boulders) benchmark::DoNotOptimize(s.boulder_sph_force().data());  // the reactions
+    s.evaluate_forces(boulders);  // with the boulders' loads, as a step's half step has them
+    if (boulders) benchmark::DoNotOptimize(s.boulder_sph_force().data());
     pairs += s.last_pair_count();
     loop_seconds += s.last_interaction_seconds();
   }

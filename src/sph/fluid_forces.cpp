@@ -10,6 +10,7 @@
 
 #include "debris/sph/fluid_terms.hpp"
 #include "debris/sph/kernels.hpp"
+#include "debris/sph/marker_extrapolation.hpp"
 #include "debris/sph/pair_buffer.hpp"
 
 namespace debris::sph {
@@ -217,40 +218,58 @@ struct FluidLoop {
     acc.pairs += count;
   }
 
-  // f_k = -sum_i m_i a_ik for every marker k of `set`, its fluid neighbours gathered in packing
-  // order (section 10.2).
+  // f_k = -sum_i m_i a_ik for marker k over its fluid neighbours, the pairs selected in c
+  // (section 10.2), in packing order.
+  void marker_reaction(const MarkerSet& m, long k, const CellCandidates& c, double* force_x,
+                       double* force_y, double* force_z) const {
+    const double xk = m.x[k], yk = m.y[k], zk = m.z[k];
+    // The pair terms of a vectorised pass, then summed in a fixed order (a scratch per thread).
+    thread_local PairTerms t;
+    const int count = c.hits;
+    t.reserve(static_cast<std::size_t>(c.count));
+    const std::uint32_t* __restrict hit = c.hit.data();
+    const std::uint32_t* __restrict cj = c.j.data();
+    const double* __restrict cx = c.x.data();
+    const double* __restrict cy = c.y.data();
+    const double* __restrict cz = c.z.data();
+    const double* __restrict cr = c.r2.data();
+    const double* __restrict mass = f.mass.data();
+    double* __restrict t_ax = t.ax.data();
+    double* __restrict t_ay = t.ay.data();
+    double* __restrict t_az = t.az.data();
+#pragma omp simd
+    for (int n = 0; n < count; ++n) {
+      const std::uint32_t h = hit[n], i = cj[h];
+      const MarkerTerm term = marker_term(m, static_cast<std::uint32_t>(k), marker_side(i),
+                                          cx[h] - xk, cy[h] - yk, cz[h] - zk, cr[h]);
+      t_ax[n] = -mass[i] * term.ax;
+      t_ay[n] = -mass[i] * term.ay;
+      t_az[n] = -mass[i] * term.az;
+    }
+    force_x[k] = fixed_order_sum(t_ax, count);
+    force_y[k] = fixed_order_sum(t_ay, count);
+    force_z[k] = fixed_order_sum(t_az, count);
+  }
+
+  // The reactions of every marker of `m`, its fluid neighbours gathered as the extrapolation
+  // gathers them.
   void reactions(const MarkerSet& m, double* force_x, double* force_y, double* force_z) const {
+    for_each_marker_with_fluid(grid, fluid_cells, f, m, p.fluid_reach,
+                               [&](long k, CellCandidates& c) {
+                                 c.select(m.x[k], m.y[k], m.z[k], support2, ~std::uint32_t{0});
+                                 marker_reaction(m, k, c, force_x, force_y, force_z);
+                               });
+  }
+
+  // The extrapolation to every marker of `m` and then its reaction, over one gather.
+  void extrapolate_with_reactions(MarkerSet& m, const TaitEquation& eos,
+                                  const MarkerAcceleration& a, double* force_x, double* force_y,
+                                  double* force_z) const {
+    const FreeState free(eos);
     for_each_marker_with_fluid(
         grid, fluid_cells, f, m, p.fluid_reach, [&](long k, CellCandidates& c) {
-          const double xk = m.x[k], yk = m.y[k], zk = m.z[k];
-          c.select(xk, yk, zk, support2, ~std::uint32_t{0});
-          // The pair terms of a vectorised pass, then summed in a fixed order (a scratch per
-          // thread).
-          thread_local PairTerms t;
-          const int count = c.hits;
-          t.reserve(static_cast<std::size_t>(c.count));
-          const std::uint32_t* __restrict hit = c.hit.data();
-          const std::uint32_t* __restrict cj = c.j.data();
-          const double* __restrict cx = c.x.data();
-          const double* __restrict cy = c.y.data();
-          const double* __restrict cz = c.z.data();
-          const double* __restrict cr = c.r2.data();
-          const double* __restrict mass = f.mass.data();
-          double* __restrict t_ax = t.ax.data();
-          double* __restrict t_ay = t.ay.data();
-          double* __restrict t_az = t.az.data();
-#pragma omp simd
-          for (int n = 0; n < count; ++n) {
-            const std::uint32_t h = hit[n], i = cj[h];
-            const MarkerTerm term = marker_term(m, static_cast<std::uint32_t>(k), marker_side(i),
-                                                cx[h] - xk, cy[h] - yk, cz[h] - zk, cr[h]);
-            t_ax[n] = -mass[i] * term.ax;
-            t_ay[n] = -mass[i] * term.ay;
-            t_az[n] = -mass[i] * term.az;
-          }
-          force_x[k] = fixed_order_sum(t_ax, count);
-          force_y[k] = fixed_order_sum(t_ay, count);
-          force_z[k] = fixed_order_sum(t_az, count);
+          extrapolate_one_marker(f, m, kernel, support2, eos, free, p.gravity, a, k, c);
+          marker_reaction(m, k, c, force_x, force_y, force_z);
         });
   }
 
@@ -367,6 +386,23 @@ void marker_reactions(const GridGeometry& grid, const ParticleSet& fluid,
   if (n == 0) return;
   dispatch(grid, fluid, fluid_cells, {}, {}, p, [&](const auto& loop) {
     loop.reactions(markers, force_x.data(), force_y.data(), force_z.data());
+    return 0;
+  });
+}
+
+void extrapolate_with_reactions(const GridGeometry& grid, const ParticleSet& fluid,
+                                const CellRanges& fluid_cells, MarkerSet& markers,
+                                const FluidForceParameters& p, const TaitEquation& eos,
+                                MarkerAcceleration acceleration, std::vector<double>& force_x,
+                                std::vector<double>& force_y, std::vector<double>& force_z) {
+  const std::size_t n = markers.size();
+  force_x.assign(n, 0.0);
+  force_y.assign(n, 0.0);
+  force_z.assign(n, 0.0);
+  if (n == 0) return;
+  dispatch(grid, fluid, fluid_cells, {}, {}, p, [&](const auto& loop) {
+    loop.extrapolate_with_reactions(markers, eos, acceleration, force_x.data(), force_y.data(),
+                                    force_z.data());
     return 0;
   });
 }

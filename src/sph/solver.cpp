@@ -305,7 +305,7 @@ void ParticleSolver::update_pressure() {
   }
 }
 
-void ParticleSolver::evaluate_forces() {
+void ParticleSolver::evaluate_forces(bool boulder_loads) {
   // Sort again once a particle may have drifted half the skin (section 3); until then the
   // searches widen by the drift.
   const double support = 2.0 * h_;
@@ -317,7 +317,16 @@ void ParticleSolver::evaluate_forces() {
                            support + drift_, eos_, config_.gravity);
   }
   sph::MarkerSet& bodies = boulder_markers_.markers();
-  if (bodies.size() > 0) {
+  boulder_loads_current_ = false;
+  if (bodies.size() > 0 && boulder_loads) {
+    // The reactions over the extrapolation's neighbours: the boulders' loads (section 10.1).
+    std::vector<double> fx, fy, fz;
+    extrapolate_with_reactions(grid_, fluid_, fluid_cells_, bodies, force_parameters_, eos_,
+                               boulder_markers_.acceleration(), fx, fy, fz);
+    boulder_markers_.body_loads(fx, fy, fz, dem_->spheres().size(), boulder_force_,
+                                boulder_torque_);
+    boulder_loads_current_ = true;
+  } else if (bodies.size() > 0) {
     extrapolate_to_markers(grid_, fluid_, fluid_cells_, bodies, config_.numerics.kernel, h_,
                            support + drift_, eos_, config_.gravity,
                            boulder_markers_.acceleration());
@@ -331,7 +340,6 @@ void ParticleSolver::evaluate_forces() {
                      backstop_dt_, plate_loads_);
   }
   force_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  boulder_loads_current_ = false;
 }
 
 void ParticleSolver::update_boulder_loads() const {
@@ -414,7 +422,7 @@ void ParticleSolver::advance(double dt) {
   wrap_periodic();
   drift_ += half * speed_n;
   if (dem_) place_boulder_markers(half);  // X^{n+1/2} = X^n + dt/2 V^n (section 11)
-  evaluate_forces();
+  evaluate_forces(dem_ != nullptr);       // the boulders' loads for the DEM sub-steps
   if (dem_) {
     step_sph_force_ = total(boulder_sph_force());  // the half step's, which the DEM holds
   }

@@ -9,8 +9,10 @@
 
 #include "debris/sph/body_grids.hpp"
 #include "debris/sph/config.hpp"
+#include "debris/sph/equation_of_state.hpp"
 #include "debris/sph/neighbour_grid.hpp"
 #include "debris/sph/particles.hpp"
+#include "debris/sph/walls.hpp"
 
 namespace debris::sph {
 
@@ -55,6 +57,16 @@ long fluid_forces(const GridGeometry& grid, ParticleSet& fluid, const CellRanges
 // The pair loop takes the fluid cells in groups of this many along x; a group shares its
 // packed candidates.
 inline constexpr long kGroupCells = 3;
+
+// extrapolate_to_markers (walls.hpp) over the markers of moving bodies, searching within
+// p.fluid_reach, with gravity p.gravity and the markers' rigid accelerations, and over the same
+// neighbours their reactions, as marker_reactions gives them: one search for both, for the
+// evaluation whose loads move the bodies.
+void extrapolate_with_reactions(const GridGeometry& grid, const ParticleSet& fluid,
+                                const CellRanges& fluid_cells, MarkerSet& markers,
+                                const FluidForceParameters& p, const TaitEquation& eos,
+                                MarkerAcceleration acceleration, std::vector<double>& force_x,
+                                std::vector<double>& force_y, std::vector<double>& force_z);
 
 // Per grid cell: 1 where a group of fluid cells of the pair loop starting at that cell may have
 // one of the markers sorted into `marker_cells` within the support of its particles, 0

@@ -107,8 +107,9 @@ class ParticleSolver final : public runtime::Simulation {
   void set_velocity(const std::vector<double>& vx, const std::vector<double>& vy,
                     const std::vector<double>& vz);
   // Benchmark hook: one force evaluation of the current state (EOS, markers, pair loop); the
-  // boulders' loads follow when asked for (update_boulder_loads).
-  void evaluate_forces();
+  // boulders' loads with it (over the markers' extrapolation) when `boulder_loads`, else when
+  // asked for (update_boulder_loads).
+  void evaluate_forces(bool boulder_loads = false);
 
  private:
   struct TimeStepLimits {
@@ -129,8 +130,9 @@ class ParticleSolver final : public runtime::Simulation {
   // accelerations for the markers.
   void advance_boulders(double dt);
   // The boulders' SPH loads at the last force evaluation, from the reactions on their markers
-  // (section 10.1), into boulder_force_ and boulder_torque_. Computed once per evaluation when
-  // first needed: by the DEM sub-steps at the half step, by the output at the end of a step.
+  // (section 10.1), into boulder_force_ and boulder_torque_. The half step's evaluation takes
+  // them with the markers' extrapolation, for the DEM sub-steps; at other evaluations they are
+  // computed once when first needed (the output at the end of a step).
   void update_boulder_loads() const;
 
   Config config_;
