@@ -16,16 +16,21 @@ void extend(Bounds& b, double px, double py, double pz) {
   b.hi = {std::max(b.hi[0], px), std::max(b.hi[1], py), std::max(b.hi[2], pz)};
 }
 
-// The cells of `fluid` that the bounds `b` span: a grid aligned with the fluid's, closed.
+// Cells of the fluid's grid per cell of a body's grid along each axis: the fluid's cells are
+// half the support; a body's grid takes cells of about the support, fewer rows to visit.
+constexpr int kBodyCell = 2;
+
+// The cells of kBodyCell^3 of the fluid's that the bounds `b` span: a grid aligned with the
+// fluid's, closed.
 GridGeometry covering_grid(const GridGeometry& fluid, const Bounds& b) {
   GridGeometry g;
-  g.cell_size = fluid.cell_size;
   for (int a = 0; a < 3; ++a) {
-    const double first = std::floor((b.lo[a] - fluid.lower[a]) / fluid.cell_size[a]);
-    const double last = std::floor((b.hi[a] - fluid.lower[a]) / fluid.cell_size[a]);
+    g.cell_size[a] = kBodyCell * fluid.cell_size[a];
+    const double first = std::floor((b.lo[a] - fluid.lower[a]) / g.cell_size[a]);
+    const double last = std::floor((b.hi[a] - fluid.lower[a]) / g.cell_size[a]);
     g.cells[a] = static_cast<int>(last - first) + 1;
-    g.lower[a] = fluid.lower[a] + first * fluid.cell_size[a];
-    g.upper[a] = g.lower[a] + g.cells[a] * fluid.cell_size[a];
+    g.lower[a] = fluid.lower[a] + first * g.cell_size[a];
+    g.upper[a] = g.lower[a] + g.cells[a] * g.cell_size[a];
   }
   return g;
 }
@@ -47,6 +52,14 @@ std::vector<std::uint32_t> BodyGrids::sort(const GridGeometry& fluid,
     ++first[body[k] + 1];
   }
   for (std::size_t b = 0; b < bodies; ++b) first[b + 1] += first[b];
+  ball.assign(bodies, {0, 0, 0, 0});
+  for (std::size_t b = 0; b < bodies; ++b) {
+    for (int a = 0; a < 3; ++a) ball[b][a] = 0.5 * (bounds[b].lo[a] + bounds[b].hi[a]);
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    std::array<double, 4>& c = ball[body[k]];
+    c[3] = std::max(c[3], std::hypot(px[k] - c[0], py[k] - c[1], pz[k] - c[2]));
+  }
   grid.resize(bodies);
   cells.resize(bodies);
   for (std::size_t b = 0; b < bodies; ++b) {
@@ -77,6 +90,14 @@ std::vector<std::uint32_t> BodyGrids::sort(const GridGeometry& fluid,
   std::vector<std::uint32_t> order(n);
   for (std::size_t k = 0; k < n; ++k)
     order[next[body[k]][key[k]]++] = static_cast<std::uint32_t>(k);
+  groups.clear();
+  for (std::size_t b = 0; b < bodies; ++b) {
+    const std::vector<std::uint32_t>& start = cells[b].start;
+    for (std::size_t c = 0; c + 1 < start.size(); ++c) {
+      if (start[c] < start[c + 1]) groups.push_back(start[c]);
+    }
+  }
+  groups.push_back(static_cast<long>(n));
   x.resize(n);
   y.resize(n);
   z.resize(n);
@@ -152,8 +173,10 @@ std::vector<std::uint32_t> BodyGrids::sort(const GridGeometry& fluid,
 
 std::size_t BodyGrids::bytes() const {
   std::size_t b = (x.capacity() + y.capacity() + z.capacity()) * sizeof(double) +
-                  bounds.capacity() * sizeof(Bounds) + grid.capacity() * sizeof(GridGeometry) +
-                  (coarse_first.capacity() + coarse_body.capacity()) * sizeof(std::uint32_t);
+                  bounds.capacity() * sizeof(Bounds) + ball.capacity() * 4 * sizeof(double) +
+                  grid.capacity() * sizeof(GridGeometry) +
+                  (coarse_first.capacity() + coarse_body.capacity()) * sizeof(std::uint32_t) +
+                  groups.capacity() * sizeof(long);
   for (const CellRanges& c : cells) b += c.start.capacity() * sizeof(std::uint32_t);
   return b;
 }

@@ -253,8 +253,9 @@ struct FluidLoop {
 
   // The reactions of every marker of `m`, its fluid neighbours gathered as the extrapolation
   // gathers them.
-  void reactions(const MarkerSet& m, double* force_x, double* force_y, double* force_z) const {
-    for_each_marker_with_fluid(grid, fluid_cells, f, m, p.fluid_reach,
+  void reactions(const MarkerSet& m, const std::vector<long>& groups, double* force_x,
+                 double* force_y, double* force_z) const {
+    for_each_marker_with_fluid(grid, fluid_cells, f, m, groups, p.fluid_reach,
                                [&](long k, CellCandidates& c) {
                                  c.select(m.x[k], m.y[k], m.z[k], support2, ~std::uint32_t{0});
                                  marker_reaction(m, k, c, force_x, force_y, force_z);
@@ -262,12 +263,12 @@ struct FluidLoop {
   }
 
   // The extrapolation to every marker of `m` and then its reaction, over one gather.
-  void extrapolate_with_reactions(MarkerSet& m, const TaitEquation& eos,
-                                  const MarkerAcceleration& a, double* force_x, double* force_y,
-                                  double* force_z) const {
+  void extrapolate_with_reactions(MarkerSet& m, const std::vector<long>& groups,
+                                  const TaitEquation& eos, const MarkerAcceleration& a,
+                                  double* force_x, double* force_y, double* force_z) const {
     const FreeState free(eos);
     for_each_marker_with_fluid(
-        grid, fluid_cells, f, m, p.fluid_reach, [&](long k, CellCandidates& c) {
+        grid, fluid_cells, f, m, groups, p.fluid_reach, [&](long k, CellCandidates& c) {
           extrapolate_one_marker(f, m, kernel, support2, eos, free, p.gravity, a, k, c);
           marker_reaction(m, k, c, force_x, force_y, force_z);
         });
@@ -377,32 +378,34 @@ long fluid_forces(const GridGeometry& grid, ParticleSet& fluid, const CellRanges
 
 void marker_reactions(const GridGeometry& grid, const ParticleSet& fluid,
                       const CellRanges& fluid_cells, const MarkerSet& markers,
-                      const FluidForceParameters& p, std::vector<double>& force_x,
-                      std::vector<double>& force_y, std::vector<double>& force_z) {
+                      const std::vector<long>& groups, const FluidForceParameters& p,
+                      std::vector<double>& force_x, std::vector<double>& force_y,
+                      std::vector<double>& force_z) {
   const std::size_t n = markers.size();
   force_x.assign(n, 0.0);
   force_y.assign(n, 0.0);
   force_z.assign(n, 0.0);
   if (n == 0) return;
   dispatch(grid, fluid, fluid_cells, {}, {}, p, [&](const auto& loop) {
-    loop.reactions(markers, force_x.data(), force_y.data(), force_z.data());
+    loop.reactions(markers, groups, force_x.data(), force_y.data(), force_z.data());
     return 0;
   });
 }
 
 void extrapolate_with_reactions(const GridGeometry& grid, const ParticleSet& fluid,
                                 const CellRanges& fluid_cells, MarkerSet& markers,
-                                const FluidForceParameters& p, const TaitEquation& eos,
-                                MarkerAcceleration acceleration, std::vector<double>& force_x,
-                                std::vector<double>& force_y, std::vector<double>& force_z) {
+                                const std::vector<long>& groups, const FluidForceParameters& p,
+                                const TaitEquation& eos, MarkerAcceleration acceleration,
+                                std::vector<double>& force_x, std::vector<double>& force_y,
+                                std::vector<double>& force_z) {
   const std::size_t n = markers.size();
   force_x.assign(n, 0.0);
   force_y.assign(n, 0.0);
   force_z.assign(n, 0.0);
   if (n == 0) return;
   dispatch(grid, fluid, fluid_cells, {}, {}, p, [&](const auto& loop) {
-    loop.extrapolate_with_reactions(markers, eos, acceleration, force_x.data(), force_y.data(),
-                                    force_z.data());
+    loop.extrapolate_with_reactions(markers, groups, eos, acceleration, force_x.data(),
+                                    force_y.data(), force_z.data());
     return 0;
   });
 }

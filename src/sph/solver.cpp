@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "debris/sph/pair_buffer.hpp"
 #include "debris/sph/walls.hpp"
 
 namespace debris::sph {
@@ -136,6 +137,7 @@ ParticleSolver::ParticleSolver(const Config& config, ParticleSet fluid, MarkerSe
   markers_.permute(order);
   markers_.cell.swap(cells);
   markers_.shrink_to_fit();
+  wall_groups_ = cell_groups(grid_, markers_.cell);
   // The groups of fluid cells that may meet a wall marker; the others skip the walls' cells.
   near_walls_ = groups_near_markers(grid_, marker_cells_, search_reach(config_));
   if (boulders.spheres.size() > 0) add_boulders(std::move(boulders));
@@ -313,22 +315,23 @@ void ParticleSolver::evaluate_forces(bool boulder_loads) {
   force_parameters_.fluid_reach = support + drift_;
   update_pressure();
   if (markers_.size() > 0) {
-    extrapolate_to_markers(grid_, fluid_, fluid_cells_, markers_, config_.numerics.kernel, h_,
-                           support + drift_, eos_, config_.gravity);
+    extrapolate_to_markers(grid_, fluid_, fluid_cells_, markers_, wall_groups_,
+                           config_.numerics.kernel, h_, support + drift_, eos_, config_.gravity);
   }
   sph::MarkerSet& bodies = boulder_markers_.markers();
   boulder_loads_current_ = false;
   if (bodies.size() > 0 && boulder_loads) {
     // The reactions over the extrapolation's neighbours: the boulders' loads (section 10.1).
     std::vector<double> fx, fy, fz;
-    extrapolate_with_reactions(grid_, fluid_, fluid_cells_, bodies, force_parameters_, eos_,
-                               boulder_markers_.acceleration(), fx, fy, fz);
+    extrapolate_with_reactions(grid_, fluid_, fluid_cells_, bodies, boulder_markers_.grids().groups,
+                               force_parameters_, eos_, boulder_markers_.acceleration(), fx, fy,
+                               fz);
     boulder_markers_.body_loads(fx, fy, fz, dem_->spheres().size(), boulder_force_,
                                 boulder_torque_);
     boulder_loads_current_ = true;
   } else if (bodies.size() > 0) {
-    extrapolate_to_markers(grid_, fluid_, fluid_cells_, bodies, config_.numerics.kernel, h_,
-                           support + drift_, eos_, config_.gravity,
+    extrapolate_to_markers(grid_, fluid_, fluid_cells_, bodies, boulder_markers_.grids().groups,
+                           config_.numerics.kernel, h_, support + drift_, eos_, config_.gravity,
                            boulder_markers_.acceleration());
   }
   const MarkerCells walls{&markers_, &marker_cells_, near_walls_.data()};
@@ -347,7 +350,8 @@ void ParticleSolver::update_boulder_loads() const {
   // The SPH loads on the boulders: the reactions of their marker pairs (section 10.1).
   const sph::MarkerSet& bodies = boulder_markers_.markers();
   std::vector<double> fx, fy, fz;
-  marker_reactions(grid_, fluid_, fluid_cells_, bodies, force_parameters_, fx, fy, fz);
+  marker_reactions(grid_, fluid_, fluid_cells_, bodies, boulder_markers_.grids().groups,
+                   force_parameters_, fx, fy, fz);
   boulder_markers_.body_loads(fx, fy, fz, dem_->spheres().size(), boulder_force_, boulder_torque_);
   boulder_loads_current_ = true;
 }
@@ -429,7 +433,8 @@ void ParticleSolver::advance(double dt) {
   if (config_.record_wall_impulse && markers_.size() > 0) {
     // The corrector moves the fluid with these loads: the walls' share, -dt sum_k f_k.
     std::vector<double> fx, fy, fz;
-    marker_reactions(grid_, fluid_, fluid_cells_, markers_, force_parameters_, fx, fy, fz);
+    marker_reactions(grid_, fluid_, fluid_cells_, markers_, wall_groups_, force_parameters_, fx, fy,
+                     fz);
     for (std::size_t k = 0; k < fx.size(); ++k)
       fluid_wall_impulse_ -= dt * dem::Vec3{fx[k], fy[k], fz[k]};
   }
@@ -684,7 +689,8 @@ std::vector<io::Gauge> ParticleSolver::gauges() const {
   if (markers_.size() > 0 && wall_count_ > 0) {
     // The fluid's force on each wall: the reactions on its markers (section 5).
     std::vector<double> fx, fy, fz;
-    marker_reactions(grid_, fluid_, fluid_cells_, markers_, force_parameters_, fx, fy, fz);
+    marker_reactions(grid_, fluid_, fluid_cells_, markers_, wall_groups_, force_parameters_, fx, fy,
+                     fz);
     for (std::size_t k = 0; k < markers_.size(); ++k)
       wall_force[markers_.wall[k]] += dem::Vec3{fx[k], fy[k], fz[k]};
   }
@@ -789,7 +795,7 @@ std::string ParticleSolver::state_problem() const {
 std::size_t ParticleSolver::bytes() const {
   return fluid_.bytes() + markers_.bytes() + boulder_markers_.bytes() +
          (fluid_cells_.start.capacity() + marker_cells_.start.capacity()) * sizeof(std::uint32_t) +
-         near_walls_.capacity();
+         near_walls_.capacity() + wall_groups_.capacity() * sizeof(long);
 }
 
 }  // namespace debris::sph

@@ -1,9 +1,10 @@
 #pragma once
 // The markers of moving bodies indexed for the fluid loop's searches (physics/sph-dem.md
 // sections 3, 10.2): each body's markers in the cells of a small grid of its own, aligned with
-// the fluid's and just covering the body, and a coarse grid listing the bodies near each of
-// its cells. A fluid group searches the bodies listed at its first cell, each in its own grid,
-// instead of a table over every cell of the fluid's grid, which the few bodies barely occupy.
+// the fluid's, of cells of about the support, just covering the body; and a coarse grid
+// listing the bodies near each of its cells. A fluid group searches the bodies listed at its first
+// cell, each in its own grid, instead of a table over every cell of the fluid's grid, which the few
+// bodies barely occupy.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -32,21 +33,26 @@ inline double squared_gap(const Bounds& b, const std::array<double, 3>& shift,
 
 struct BodyGrids {
   // Cells of the fluid's grid per coarse cell along each axis.
-  static constexpr int kCoarse = 8;
+  static constexpr int kCoarse = 4;
 
   // Per marker, in sorted order: its position about its body's centre wrapped into the fluid's
   // grid, so that a body's markers stay together where it crosses a periodic face (its images
   // are found by shifting the whole body).
   std::vector<double> x, y, z;
-  // Per body: the bounds of its markers, its grid (closed on every axis) and the markers in
-  // each cell of it (indices into the sorted markers).
+  // Per body: the bounds of its markers, the ball about the bounds' centre that holds them
+  // (centre, radius), its grid (closed on every axis) and the markers in each cell of it
+  // (indices into the sorted markers).
   std::vector<Bounds> bounds;
+  std::vector<std::array<double, 4>> ball;
   std::vector<GridGeometry> grid;
   std::vector<CellRanges> cells;
   // Per coarse cell, the bodies an image of which comes within the reach of a box that a fluid
   // group starting in the coarse cell may have: [coarse_first[c], [c + 1]) in coarse_body.
   std::array<int, 3> coarse_cells{};
   std::vector<std::uint32_t> coarse_first, coarse_body;
+  // The markers' groups for the passes over them (for_each_marker_with_fluid): the first
+  // marker of each nonempty cell of the bodies' grids, then the markers' count.
+  std::vector<long> groups;
 
   // Sorts the markers at (px, py, pz) (positions as for x, y, z) of the bodies `body` by body,
   // and by cell of the body's grid within it (stable), and indexes them for searches within
@@ -61,7 +67,7 @@ struct BodyGrids {
 
 // Calls visit(body, shift) for every body listed at the coarse cell of the fluid's grid cell
 // `first` and each periodic image of it (shift added to its markers' positions) whose bounds
-// come within `reach` of the box [lo, hi].
+// and ball come within `reach` of the box [lo, hi].
 template <typename Visit>
 void for_each_body_image_near(const GridGeometry& fluid, const BodyGrids& m, std::uint32_t first,
                               const std::array<double, 3>& lo, const std::array<double, 3>& hi,
@@ -91,7 +97,12 @@ void for_each_body_image_near(const GridGeometry& fluid, const BodyGrids& m, std
       for (int j = 0; j < images[1]; ++j) {
         for (int l = 0; l < images[2]; ++l) {
           const std::array<double, 3> shift{shifts[0][i], shifts[1][j], shifts[2][l]};
-          if (squared_gap(box, shift, lo, hi) < reach2) visit(b, shift);
+          const std::array<double, 4>& ball = m.ball[b];
+          const Bounds centre{{ball[0], ball[1], ball[2]}, {ball[0], ball[1], ball[2]}};
+          const double within = ball[3] + reach;
+          if (squared_gap(box, shift, lo, hi) < reach2 &&
+              squared_gap(centre, shift, lo, hi) < within * within)
+            visit(b, shift);
         }
       }
     }

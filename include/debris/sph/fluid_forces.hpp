@@ -64,9 +64,10 @@ inline constexpr long kGroupCells = 3;
 // evaluation whose loads move the bodies.
 void extrapolate_with_reactions(const GridGeometry& grid, const ParticleSet& fluid,
                                 const CellRanges& fluid_cells, MarkerSet& markers,
-                                const FluidForceParameters& p, const TaitEquation& eos,
-                                MarkerAcceleration acceleration, std::vector<double>& force_x,
-                                std::vector<double>& force_y, std::vector<double>& force_z);
+                                const std::vector<long>& groups, const FluidForceParameters& p,
+                                const TaitEquation& eos, MarkerAcceleration acceleration,
+                                std::vector<double>& force_x, std::vector<double>& force_y,
+                                std::vector<double>& force_z);
 
 // Per grid cell: 1 where a group of fluid cells of the pair loop starting at that cell may have
 // one of the markers sorted into `marker_cells` within the support of its particles, 0
@@ -76,14 +77,15 @@ void extrapolate_with_reactions(const GridGeometry& grid, const ParticleSet& flu
 std::vector<std::uint8_t> groups_near_markers(const GridGeometry& grid,
                                               const CellRanges& marker_cells, double reach);
 
-// The reaction of the fluid on every marker of `markers` (section 10.2; sorted as for
+// The reaction of the fluid on every marker of `markers` (section 10.2; `groups` as for
 // for_each_marker_with_fluid): f_k = -sum_i m_i a_ik over the fluid neighbours i of marker k,
 // where a_ik is the acceleration fluid_forces gives i from k, computed by the same function,
 // so that each pair's force and reaction cancel. Writes one force (N) per marker, in marker
 // order, to force_x, force_y, force_z.
 void marker_reactions(const GridGeometry& grid, const ParticleSet& fluid,
                       const CellRanges& fluid_cells, const MarkerSet& markers,
-                      const FluidForceParameters& p, std::vector<double>& force_x,
-                      std::vector<double>& force_y, std::vector<double>& force_z);
+                      const std::vector<long>& groups, const FluidForceParameters& p,
+                      std::vector<double>& force_x, std::vector<double>& force_y,
+                      std::vector<double>& force_z);
 
 }  // namespace debris::sph

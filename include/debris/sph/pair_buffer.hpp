@@ -54,26 +54,16 @@ struct CellCandidates {
   void pack(const GridGeometry& fluid, const BodyGrids& m, std::uint32_t first,
             const std::array<double, 3>& lo, const std::array<double, 3>& hi, double reach) {
     count = 0;
-    const double reach2 = reach * reach;
     for_each_body_image_near(
         fluid, m, first, lo, hi, reach, [&](std::uint32_t body, const std::array<double, 3>& s) {
           // The box in the frame of the body's markers (their positions are x + s).
           const std::array<double, 3> body_lo{lo[0] - s[0], lo[1] - s[1], lo[2] - s[2]},
               body_hi{hi[0] - s[0], hi[1] - s[1], hi[2] - s[2]};
+          const std::vector<std::uint32_t>& start = m.cells[body].start;
+          reserve(static_cast<std::size_t>(count) + (start.back() - start.front()));
           for_each_body_run(m.grid[body], m.cells[body], body_lo, body_hi, reach,
                             [&](std::uint32_t b, std::uint32_t e) {
-                              reserve(static_cast<std::size_t>(count) + (e - b));
-                              for (std::uint32_t k = b; k < e; ++k) {
-                                const double px = m.x[k], py = m.y[k], pz = m.z[k];
-                                const double gx = std::max({body_lo[0] - px, px - body_hi[0], 0.0});
-                                const double gy = std::max({body_lo[1] - py, py - body_hi[1], 0.0});
-                                const double gz = std::max({body_lo[2] - pz, pz - body_hi[2], 0.0});
-                                j[count] = k;
-                                x[count] = px + s[0];
-                                y[count] = py + s[1];
-                                z[count] = pz + s[2];
-                                count += gx * gx + gy * gy + gz * gz < reach2;
-                              }
+                              append_within(b, e, m, s, body_lo, body_hi, reach * reach);
                             });
         });
   }
@@ -119,6 +109,58 @@ struct CellCandidates {
   }
 
  private:
+  // Appends the markers b .. e-1 of `m` within sqrt(reach2) of the box [lo, hi], shifted by
+  // `shift` (room reserved by the caller).
+  void append_within(std::uint32_t b, std::uint32_t e, const BodyGrids& m,
+                     const std::array<double, 3>& shift, const std::array<double, 3>& lo,
+                     const std::array<double, 3>& hi, double reach2) {
+    const double* __restrict mx = m.x.data();
+    const double* __restrict my = m.y.data();
+    const double* __restrict mz = m.z.data();
+    std::uint32_t k = b;
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+    // Eight at a time: the mask of those in reach compresses them to the end of the arrays.
+    const __m512d lo_x = _mm512_set1_pd(lo[0]), lo_y = _mm512_set1_pd(lo[1]),
+                  lo_z = _mm512_set1_pd(lo[2]), hi_x = _mm512_set1_pd(hi[0]),
+                  hi_y = _mm512_set1_pd(hi[1]), hi_z = _mm512_set1_pd(hi[2]);
+    const __m512d s_x = _mm512_set1_pd(shift[0]), s_y = _mm512_set1_pd(shift[1]),
+                  s_z = _mm512_set1_pd(shift[2]), limit = _mm512_set1_pd(reach2),
+                  zero = _mm512_setzero_pd();
+    const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    // (maskz_max: GCC 12's _mm512_max_pd reads an undefined pass-through register, which
+    // -Wmaybe-uninitialized reports.)
+    const auto gap = [&](__m512d p, __m512d l, __m512d h) {
+      const __m512d outside = _mm512_maskz_max_pd(0xFF, _mm512_sub_pd(l, p), _mm512_sub_pd(p, h));
+      return _mm512_maskz_max_pd(0xFF, outside, zero);
+    };
+    for (; k + 8 <= e; k += 8) {
+      const __m512d px = _mm512_loadu_pd(mx + k), py = _mm512_loadu_pd(my + k),
+                    pz = _mm512_loadu_pd(mz + k);
+      const __m512d gx = gap(px, lo_x, hi_x), gy = gap(py, lo_y, hi_y), gz = gap(pz, lo_z, hi_z);
+      const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(gx, gx), _mm512_mul_pd(gy, gy)),
+                                       _mm512_mul_pd(gz, gz));
+      const __mmask8 in = _mm512_cmp_pd_mask(d2, limit, _CMP_LT_OQ);
+      _mm256_mask_compressstoreu_epi32(
+          j.data() + count, in, _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lanes));
+      _mm512_mask_compressstoreu_pd(x.data() + count, in, _mm512_add_pd(px, s_x));
+      _mm512_mask_compressstoreu_pd(y.data() + count, in, _mm512_add_pd(py, s_y));
+      _mm512_mask_compressstoreu_pd(z.data() + count, in, _mm512_add_pd(pz, s_z));
+      count += __builtin_popcount(static_cast<unsigned>(in));
+    }
+#endif
+    for (; k < e; ++k) {
+      const double px = mx[k], py = my[k], pz = mz[k];
+      const double gx = std::max({lo[0] - px, px - hi[0], 0.0});
+      const double gy = std::max({lo[1] - py, py - hi[1], 0.0});
+      const double gz = std::max({lo[2] - pz, pz - hi[2], 0.0});
+      j[count] = k;
+      x[count] = px + shift[0];
+      y[count] = py + shift[1];
+      z[count] = pz + shift[2];
+      count += (gx * gx + gy * gy) + gz * gz < reach2;
+    }
+  }
+
   // Appends the points b .. e-1 of the set at (px, py, pz), shifted by `shift`.
   void append(std::uint32_t b, std::uint32_t e, const double* px, const double* py,
               const double* pz, const std::array<double, 3>& shift) {
@@ -199,8 +241,8 @@ inline void bounding_box(const double* x, const double* y, const double* z, long
   }
 }
 
-// Groups of a point set (markers) sorted by cell, or by cell within runs (the markers of each
-// body), that share packed candidates: consecutive points in 3 consecutive cells along x. Returns
+// Groups of a point set (markers) sorted by cell that share packed candidates: the points in 3
+// consecutive cells along x. Returns
 // the first point of each group, then the set's size.
 inline std::vector<long> cell_groups(const GridGeometry& grid,
                                      const std::vector<std::uint32_t>& cell) {
@@ -233,16 +275,16 @@ inline void bounding_box_parallel(const double* x, const double* y, const double
   hi = {x1, y1, z1};
 }
 
-// Calls visit(k, candidates) for every marker k of the set `m` (sorted as for cell_groups), in
-// parallel over the groups of cell_groups: each group packs once the fluid within `reach` of its
-// bounding box, and its markers select their neighbours from that (extrapolation, reactions). A
-// group farther than `reach` from the fluid's bounding box along a closed axis has no fluid
-// neighbour: its markers are visited with no candidates, without the search of its cells.
+// Calls visit(k, candidates) for every marker k of the set `m`, in parallel over its groups
+// (`first`: the first marker of each group of nearby markers, then m.size(); cell_groups for a
+// cell-sorted set): each group packs once the fluid within `reach` of its bounding box, and its
+// markers select their neighbours from that (extrapolation, reactions). A group farther than
+// `reach` from the fluid's bounding box along a closed axis has no fluid neighbour: its markers
+// are visited with no candidates, without the search of its cells.
 template <typename Visit>
 void for_each_marker_with_fluid(const GridGeometry& grid, const CellRanges& fluid_cells,
-                                const ParticleSet& f, const MarkerSet& m, double reach,
-                                Visit&& visit) {
-  const std::vector<long> first = cell_groups(grid, m.cell);
+                                const ParticleSet& f, const MarkerSet& m,
+                                const std::vector<long>& first, double reach, Visit&& visit) {
   const long groups = static_cast<long>(first.size()) - 1;
   std::array<double, 3> fluid_lo{}, fluid_hi{};
   const bool fluid = f.size() > 0;

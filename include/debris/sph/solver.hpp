@@ -148,6 +148,7 @@ class ParticleSolver final : public runtime::Simulation {
   MarkerSet markers_;
   CellRanges fluid_cells_, marker_cells_;
   std::vector<std::uint8_t> near_walls_;  // groups_near_markers of the wall markers
+  std::vector<long> wall_groups_;         // cell_groups of the wall markers
   std::unique_ptr<dem::DemSystem> dem_;
   coupling::BoulderMarkers boulder_markers_;
   mutable std::vector<dem::Vec3> boulder_force_, boulder_torque_;
