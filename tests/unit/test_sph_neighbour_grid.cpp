@@ -529,6 +529,20 @@ TEST(SphNeighbourGrid, SolverFindsPairsAcrossAPeriodicFaceBetweenSorts) {
 // any particle they may hold: particles lie in the group's cells, or up to the drift allowed
 // between sorts outside them. Checked against every marker by distance, on a closed grid and on
 // one periodic in x and y, with markers in a slab, in a blob, and outside a closed face.
+// The box that the particles of the pair loop's group starting at cell c may span: its cells
+// (kGroupCells along x, fewer at the row's end), widened by the drift allowed since the sort.
+std::pair<std::array<double, 3>, std::array<double, 3>> group_box(const GridGeometry& g, long c,
+                                                                  double drift) {
+  const long ix = c % g.cells[0], iy = c / g.cells[0] % g.cells[1],
+             iz = c / g.cells[0] / g.cells[1];
+  const long last = std::min<long>(ix + kGroupCells, g.cells[0]);
+  return {
+      {g.lower[0] + ix * g.cell_size[0] - drift, g.lower[1] + iy * g.cell_size[1] - drift,
+       g.lower[2] + iz * g.cell_size[2] - drift},
+      {g.lower[0] + last * g.cell_size[0] + drift, g.lower[1] + (iy + 1) * g.cell_size[1] + drift,
+       g.lower[2] + (iz + 1) * g.cell_size[2] + drift}};
+}
+
 TEST(SphNeighbourGrid, GroupsFarFromTheMarkersHaveNoMarkerInReach) {
   constexpr double kSkin = 0.4;
   const double reach = kSupport * (1 + 0.5 * kSkin), drift = reach - kSupport;
@@ -561,15 +575,7 @@ TEST(SphNeighbourGrid, GroupsFarFromTheMarkersHaveNoMarkerInReach) {
     };
     long skipped = 0;
     for (long c = 0; c < g.cell_count(); ++c) {
-      const long ix = c % g.cells[0], iy = c / g.cells[0] % g.cells[1],
-                 iz = c / g.cells[0] / g.cells[1];
-      const long last = std::min<long>(ix + kGroupCells, g.cells[0]);  // the group's cells
-      const std::array<double, 3> lo{g.lower[0] + ix * g.cell_size[0] - drift,
-                                     g.lower[1] + iy * g.cell_size[1] - drift,
-                                     g.lower[2] + iz * g.cell_size[2] - drift};
-      const std::array<double, 3> hi{g.lower[0] + last * g.cell_size[0] + drift,
-                                     g.lower[1] + (iy + 1) * g.cell_size[1] + drift,
-                                     g.lower[2] + (iz + 1) * g.cell_size[2] + drift};
+      const auto [lo, hi] = group_box(g, c, drift);
       bool in_reach = false;
       for (std::size_t k = 0; k < s.points.size() && !in_reach; ++k) {
         const double dx = gap(0, s.points.x[k], lo[0], hi[0]);
@@ -578,7 +584,7 @@ TEST(SphNeighbourGrid, GroupsFarFromTheMarkersHaveNoMarkerInReach) {
         in_reach = dx * dx + dy * dy + dz * dz < kSupport * kSupport;
       }
       if (in_reach) {
-        ASSERT_EQ(near[c], 1) << "cell " << c << " (" << ix << ", " << iy << ", " << iz << ")";
+        ASSERT_EQ(near[c], 1) << "cell " << c;
       }
       skipped += near[c] == 0;
     }
@@ -632,15 +638,7 @@ TEST(SphNeighbourGrid, BodyMarkersPackedForAGroupAreExactlyThoseInReach) {
     CellCandidates c;
     long groups_with_markers = 0;
     for (long cell = 0; cell < g.cell_count(); ++cell) {
-      const long ix = cell % g.cells[0], iy = cell / g.cells[0] % g.cells[1],
-                 iz = cell / g.cells[0] / g.cells[1];
-      const long last = std::min<long>(ix + kGroupCells, g.cells[0]);  // the group's cells
-      const std::array<double, 3> lo{g.lower[0] + ix * g.cell_size[0] - drift,
-                                     g.lower[1] + iy * g.cell_size[1] - drift,
-                                     g.lower[2] + iz * g.cell_size[2] - drift};
-      const std::array<double, 3> hi{g.lower[0] + last * g.cell_size[0] + drift,
-                                     g.lower[1] + (iy + 1) * g.cell_size[1] + drift,
-                                     g.lower[2] + (iz + 1) * g.cell_size[2] + drift};
+      const auto [lo, hi] = group_box(g, cell, drift);
       c.pack(g, grids, static_cast<std::uint32_t>(cell), lo, hi, kSupport);
       std::vector<Candidate> packed, expected;
       for (int n = 0; n < c.count; ++n)
