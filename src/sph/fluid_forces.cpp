@@ -368,6 +368,15 @@ auto dispatch(const GridGeometry& grid, const ParticleSet& fluid, const CellRang
   return options.template operator()<CubicSpline>();
 }
 
+// Sizes the per-marker forces to n zeros; false when there is no marker.
+bool zero_forces(std::size_t n, std::vector<double>& force_x, std::vector<double>& force_y,
+                 std::vector<double>& force_z) {
+  force_x.assign(n, 0.0);
+  force_y.assign(n, 0.0);
+  force_z.assign(n, 0.0);
+  return n > 0;
+}
+
 }  // namespace
 
 long fluid_forces(const GridGeometry& grid, ParticleSet& fluid, const CellRanges& fluid_cells,
@@ -381,11 +390,7 @@ void marker_reactions(const GridGeometry& grid, const ParticleSet& fluid,
                       const std::vector<long>& groups, const FluidForceParameters& p,
                       std::vector<double>& force_x, std::vector<double>& force_y,
                       std::vector<double>& force_z) {
-  const std::size_t n = markers.size();
-  force_x.assign(n, 0.0);
-  force_y.assign(n, 0.0);
-  force_z.assign(n, 0.0);
-  if (n == 0) return;
+  if (!zero_forces(markers.size(), force_x, force_y, force_z)) return;
   dispatch(grid, fluid, fluid_cells, {}, {}, p, [&](const auto& loop) {
     loop.reactions(markers, groups, force_x.data(), force_y.data(), force_z.data());
     return 0;
@@ -398,11 +403,7 @@ void extrapolate_with_reactions(const GridGeometry& grid, const ParticleSet& flu
                                 const TaitEquation& eos, MarkerAcceleration acceleration,
                                 std::vector<double>& force_x, std::vector<double>& force_y,
                                 std::vector<double>& force_z) {
-  const std::size_t n = markers.size();
-  force_x.assign(n, 0.0);
-  force_y.assign(n, 0.0);
-  force_z.assign(n, 0.0);
-  if (n == 0) return;
+  if (!zero_forces(markers.size(), force_x, force_y, force_z)) return;
   dispatch(grid, fluid, fluid_cells, {}, {}, p, [&](const auto& loop) {
     loop.extrapolate_with_reactions(markers, groups, eos, acceleration, force_x.data(),
                                     force_y.data(), force_z.data());

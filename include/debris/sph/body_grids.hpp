@@ -82,6 +82,9 @@ void for_each_body_image_near(const GridGeometry& fluid, const BodyGrids& m, std
   for (std::uint32_t n = m.coarse_first[coarse]; n < m.coarse_first[coarse + 1]; ++n) {
     const std::uint32_t b = m.coarse_body[n];
     const Bounds& box = m.bounds[b];
+    const std::array<double, 4>& ball = m.ball[b];
+    const Bounds centre{{ball[0], ball[1], ball[2]}, {ball[0], ball[1], ball[2]}};
+    const double within = ball[3] + reach;
     // Per axis, the images (0, then -period and +period along a periodic axis) within reach.
     std::array<std::array<double, 3>, 3> shifts{};
     std::array<int, 3> images{};
@@ -97,9 +100,6 @@ void for_each_body_image_near(const GridGeometry& fluid, const BodyGrids& m, std
       for (int j = 0; j < images[1]; ++j) {
         for (int l = 0; l < images[2]; ++l) {
           const std::array<double, 3> shift{shifts[0][i], shifts[1][j], shifts[2][l]};
-          const std::array<double, 4>& ball = m.ball[b];
-          const Bounds centre{{ball[0], ball[1], ball[2]}, {ball[0], ball[1], ball[2]}};
-          const double within = ball[3] + reach;
           if (squared_gap(box, shift, lo, hi) < reach2 &&
               squared_gap(centre, shift, lo, hi) < within * within)
             visit(b, shift);

@@ -242,8 +242,7 @@ inline void bounding_box(const double* x, const double* y, const double* z, long
 }
 
 // Groups of a point set (markers) sorted by cell that share packed candidates: the points in 3
-// consecutive cells along x. Returns
-// the first point of each group, then the set's size.
+// consecutive cells along x. Returns the first point of each group, then the set's size.
 inline std::vector<long> cell_groups(const GridGeometry& grid,
                                      const std::vector<std::uint32_t>& cell) {
   constexpr std::uint32_t kGroup = 3;
