@@ -3,41 +3,147 @@
 // and contact_model.hpp, each branch a select.
 #include "debris/dem/contact_block.hpp"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
-#include <cstddef>
 
 namespace debris::dem {
 
+void pack_contact_spheres(const SphereSet& s, std::vector<ContactSphere>& records) {
+  const long n = static_cast<long>(s.size());
+  records.resize(s.size());
+#pragma omp parallel for schedule(static) if (n > 1024)
+  for (long i = 0; i < n; ++i) {
+    ContactSphere& r = records[i];
+    for (int a = 0; a < 3; ++a) {
+      r.position_radius[a] = s.position[i][a];
+      r.velocity[a] = s.velocity[i][a];
+      r.spin[a] = s.angular_velocity[i][a];
+    }
+    r.position_radius[3] = s.radius[i];
+    r.velocity[3] = r.spin[3] = 0;
+  }
+}
+
+namespace {
+
+// The sphere values of a block's lanes, lane k for pair first + min(k, count - 1): a wall
+// pair's lane reads sphere i twice.
+struct BlockSpheres {
+  alignas(64) double position_1[4][kContactBlock], position_2[4][kContactBlock];  // x, y, z, R
+  alignas(64) double velocity_1[3][kContactBlock], velocity_2[3][kContactBlock];
+  alignas(64) double spin_1[3][kContactBlock], spin_2[3][kContactBlock];
+  alignas(64) std::int64_t sphere_pair[kContactBlock];  // 0 for a wall pair
+};
+
+// The spheres i and j of lanes k .. k + 7 (record indices), and whether each is a sphere pair.
+void block_lanes(const ContactBlockInput& in, long first, int count, int k, long i[8], long j[8],
+                 BlockSpheres& b) {
+  for (int l = 0; l < 8; ++l) {
+    const long p = first + std::min(k + l, count - 1);
+    const long second = in.pairs[2 * p + 1];
+    i[l] = in.pairs[2 * p];
+    b.sphere_pair[k + l] = second < in.spheres;
+    j[l] = second < in.spheres ? second : i[l];
+  }
+}
+
+#if defined(__AVX512F__)
+// Lanes k .. k + 7 of the first n columns from the records of 8 spheres (4 doubles each): the
+// records paired into 512-bit registers, interleaved, and each column picked from two of them.
+// GCC vectorises the scalar version's reads element by element (a load and an insert per
+// value and lane: half the instructions of a block), and gathers are slower still.
+template <int n>
+void transpose(const double* const rows[8], double (*columns)[kContactBlock], int k) {
+  // The masked forms with every lane set: GCC 12's unmasked ones pass an undefined register
+  // through, which -Wuninitialized rejects.
+  constexpr __mmask8 all = 0xFF;
+  __m512d z[4];
+  for (int r = 0; r < 4; ++r) {
+    z[r] = _mm512_maskz_insertf64x4(all, _mm512_castpd256_pd512(_mm256_load_pd(rows[r])),
+                                    _mm256_load_pd(rows[r + 4]), 1);
+  }
+  // Of records a, b and e, f (rows r, r + 1, r + 4, r + 5): (a0 b0 a2 b2 e0 f0 e2 f2), and the
+  // same of values 1 and 3.
+  const __m512d even_01 = _mm512_maskz_unpacklo_pd(all, z[0], z[1]),
+                odd_01 = _mm512_maskz_unpackhi_pd(all, z[0], z[1]);
+  const __m512d even_23 = _mm512_maskz_unpacklo_pd(all, z[2], z[3]),
+                odd_23 = _mm512_maskz_unpackhi_pd(all, z[2], z[3]);
+  const __m512i value_01 = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0);
+  const __m512i value_23 = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
+  _mm512_store_pd(columns[0] + k, _mm512_maskz_permutex2var_pd(all, even_01, value_01, even_23));
+  _mm512_store_pd(columns[1] + k, _mm512_maskz_permutex2var_pd(all, odd_01, value_01, odd_23));
+  _mm512_store_pd(columns[2] + k, _mm512_maskz_permutex2var_pd(all, even_01, value_23, even_23));
+  if constexpr (n > 3)
+    _mm512_store_pd(columns[3] + k, _mm512_maskz_permutex2var_pd(all, odd_01, value_23, odd_23));
+}
+
+void gather_spheres(const ContactBlockInput& in, long first, int count, BlockSpheres& b) {
+  const ContactSphere* state = in.spheres_state;
+  for (int k = 0; k < kContactBlock; k += 8) {
+    long i[8], j[8];
+    block_lanes(in, first, count, k, i, j, b);
+    const auto side = [&](const long* index, double(*position)[kContactBlock],
+                          double(*velocity)[kContactBlock], double(*spin)[kContactBlock]) {
+      const double* rows[8];
+      for (int l = 0; l < 8; ++l) rows[l] = state[index[l]].position_radius;
+      transpose<4>(rows, position, k);
+      for (int l = 0; l < 8; ++l) rows[l] = state[index[l]].velocity;
+      transpose<3>(rows, velocity, k);
+      for (int l = 0; l < 8; ++l) rows[l] = state[index[l]].spin;
+      transpose<3>(rows, spin, k);
+    };
+    side(i, b.position_1, b.velocity_1, b.spin_1);
+    side(j, b.position_2, b.velocity_2, b.spin_2);
+  }
+}
+#else
+void gather_spheres(const ContactBlockInput& in, long first, int count, BlockSpheres& b) {
+  const ContactSphere* state = in.spheres_state;
+  for (int k = 0; k < kContactBlock; k += 8) {
+    long i[8], j[8];
+    block_lanes(in, first, count, k, i, j, b);
+    for (int l = 0; l < 8; ++l) {
+      for (int a = 0; a < 4; ++a) {
+        b.position_1[a][k + l] = state[i[l]].position_radius[a];
+        b.position_2[a][k + l] = state[j[l]].position_radius[a];
+      }
+      for (int a = 0; a < 3; ++a) {
+        b.velocity_1[a][k + l] = state[i[l]].velocity[a];
+        b.velocity_2[a][k + l] = state[j[l]].velocity[a];
+        b.spin_1[a][k + l] = state[i[l]].spin[a];
+        b.spin_2[a][k + l] = state[j[l]].spin[a];
+      }
+    }
+  }
+}
+#endif
+
+}  // namespace
+
 void linear_sphere_contacts(const ContactBlockInput& in, long first, int count, double dt,
                             ContactBlockOutput& out) {
-  const double* __restrict x = in.position;
-  const double* __restrict v = in.velocity;
-  const double* __restrict w = in.angular_velocity;
-  const double* __restrict radius = in.radius;
-  const double* __restrict mass = in.mass;
-  const std::int32_t* __restrict fixed = in.fixed;
-  const std::uint32_t* __restrict pairs = in.pairs;
-  // The tangential springs, read as doubles (the lanes gather them): a history is 7 doubles,
-  // the tangential spring first.
-  static_assert(sizeof(ContactHistory) == 7 * sizeof(double) &&
-                offsetof(ContactHistory, tangential) == 0);
-  constexpr long kHistoryStride = sizeof(ContactHistory) / sizeof(double);
-  const double* __restrict history = in.history[0].tangential.data();
+  BlockSpheres b;
+  gather_spheres(in, first, count, b);
+  const double* __restrict normal_damping = in.normal_damping;
+  const double* __restrict tangential_damping = in.tangential_damping;
+  double* __restrict history_x = in.tangential_x;
+  double* __restrict history_y = in.tangential_y;
+  double* __restrict history_z = in.tangential_z;
+  double* __restrict history_overlap = in.overlap;
   const double k_n = in.normal_stiffness, k_t = in.tangential_stiffness, mu = in.friction;
-  const double gamma_n = in.normal_damping_rate, gamma_t = in.tangential_damping_rate;
-  const double damping_factor = in.restitution_factor;
   const double lx = in.period[0], ly = in.period[1], lz = in.period[2];
-  const long spheres = in.spheres;
   // Always a whole block, the lanes past `count` repeating the last pair (their outputs are
-  // not read): no remainder loop, so a pair's arithmetic is the same in every lane.
+  // not read, their histories not stored): no remainder loop, so a pair's arithmetic is the
+  // same in every lane. Every value is read as a vector: the spheres' from b, the pairs' own
+  // of consecutive pairs from their arrays.
+  const long last = count - 1;
 #pragma omp simd simdlen(8)
-  for (int k = 0; k < kContactBlock; ++k) {
-    const long p = first + std::min(k, count - 1);
-    // A wall pair (j >= spheres) reads sphere i twice and is not touching here.
-    const long i = pairs[2 * p], second = pairs[2 * p + 1];
-    const bool sphere_pair = second < spheres;
-    const long j = sphere_pair ? second : i;
+  for (long k = 0; k < kContactBlock; ++k) {  // 64-bit lanes, like the doubles'
+    const bool lane = k <= last;
+    const long q = first + k;  // the pair, in the lanes that read and store its own values
+    const bool sphere_pair = b.sphere_pair[k] != 0;
     // The minimum image (DemSystem::separation), then x_1 - x_2 with x_2 the image next to
     // sphere i, as sphere_pair and sphere_sphere compute it.
     const auto image = [](double d, double period) {
@@ -45,11 +151,11 @@ void linear_sphere_contacts(const ContactBlockInput& in, long first, int count, 
              : period > 0 && d < -0.5 * period ? d + period
                                                : d;
     };
-    const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
-    const double sx = image(xi - x[3 * j], lx), sy = image(yi - x[3 * j + 1], ly),
-                 sz = image(zi - x[3 * j + 2], lz);
+    const double xi = b.position_1[0][k], yi = b.position_1[1][k], zi = b.position_1[2][k];
+    const double sx = image(xi - b.position_2[0][k], lx), sy = image(yi - b.position_2[1][k], ly),
+                 sz = image(zi - b.position_2[2][k], lz);
     const double dx = xi - (xi - sx), dy = yi - (yi - sy), dz = zi - (zi - sz);
-    const double r1 = radius[i], r2 = radius[j], reach = r1 + r2;
+    const double r1 = b.position_1[3][k], r2 = b.position_2[3][k], reach = r1 + r2;
     const double distance2 = dx * dx + dy * dy + dz * dz;
     const bool touching = sphere_pair && distance2 < reach * reach && distance2 > 0;
     // n = x_12 / |x_12|, delta = R_1 + R_2 - |x_12|, arms to the middle of the overlap
@@ -60,29 +166,24 @@ void linear_sphere_contacts(const ContactBlockInput& in, long first, int count, 
     const double s1 = -(r1 - 0.5 * overlap), s2 = r2 - 0.5 * overlap;
     const double a1x = s1 * nx, a1y = s1 * ny, a1z = s1 * nz;
     const double a2x = s2 * nx, a2y = s2 * ny, a2z = s2 * nz;
-    // m_e = m_1 m_2 / (m_1 + m_2), the free body's mass against a fixed one (section 9.1)
-    const double m1 = mass[i], m2 = mass[j];
-    const std::int32_t fixity = fixed[i] | (fixed[j] << 1);  // both read, then selected
-    const double m_e = (fixity & 2) ? m1 : (fixity & 1) ? m2 : m1 * m2 / (m1 + m2);
-    // G_n = m_e gamma_n, or 2 |ln e| sqrt(K_n m_e) / sqrt(pi^2 + ln^2 e) (section 9.2)
-    const double g_n = gamma_n > 0 ? m_e * gamma_n : damping_factor * std::sqrt(k_n * m_e);
-    const double g_t = m_e * gamma_t;
+    const double g_n = lane ? normal_damping[q] : 0.0, g_t = lane ? tangential_damping[q] : 0.0;
     // v_rel = (v_1 + w_1 x r_1c) - (v_2 + w_2 x r_2c)
-    const double w1x = w[3 * i], w1y = w[3 * i + 1], w1z = w[3 * i + 2];
-    const double w2x = w[3 * j], w2y = w[3 * j + 1], w2z = w[3 * j + 2];
-    const double rvx = (v[3 * i] + (w1y * a1z - w1z * a1y)) - (v[3 * j] + (w2y * a2z - w2z * a2y));
-    const double rvy =
-        (v[3 * i + 1] + (w1z * a1x - w1x * a1z)) - (v[3 * j + 1] + (w2z * a2x - w2x * a2z));
-    const double rvz =
-        (v[3 * i + 2] + (w1x * a1y - w1y * a1x)) - (v[3 * j + 2] + (w2x * a2y - w2y * a2x));
+    const double w1x = b.spin_1[0][k], w1y = b.spin_1[1][k], w1z = b.spin_1[2][k];
+    const double w2x = b.spin_2[0][k], w2y = b.spin_2[1][k], w2z = b.spin_2[2][k];
+    const double rvx = (b.velocity_1[0][k] + (w1y * a1z - w1z * a1y)) -
+                       (b.velocity_2[0][k] + (w2y * a2z - w2z * a2y));
+    const double rvy = (b.velocity_1[1][k] + (w1z * a1x - w1x * a1z)) -
+                       (b.velocity_2[1][k] + (w2z * a2x - w2x * a2z));
+    const double rvz = (b.velocity_1[2][k] + (w1x * a1y - w1y * a1x)) -
+                       (b.velocity_2[2][k] + (w2x * a2y - w2y * a2x));
     const double v_n = rvx * nx + rvy * ny + rvz * nz;
     const double vtx = rvx - v_n * nx, vty = rvy - v_n * ny, vtz = rvz - v_n * nz;
     // F_n = max(0, K_n delta - G_n v_n) (section 9.2)
     const double f_n = std::max(0.0, k_n * overlap - g_n * v_n);
     // xi turned into the tangent plane keeping |xi|, then xi += v_t dt, F_t = -K_t xi capped
     // at mu F_n (the history scaled to match), and F_t - G_t v_t capped (section 9.2)
-    const long h = kHistoryStride * p;
-    const double hx0 = history[h], hy0 = history[h + 1], hz0 = history[h + 2];
+    const double hx0 = lane ? history_x[q] : 0.0, hy0 = lane ? history_y[q] : 0.0,
+                 hz0 = lane ? history_z[q] : 0.0;
     const double length2 = hx0 * hx0 + hy0 * hy0 + hz0 * hz0;
     const double h_dot_n = hx0 * nx + hy0 * ny + hz0 * nz;
     const double px = hx0 - h_dot_n * nx, py = hy0 - h_dot_n * ny, pz = hz0 - h_dot_n * nz;
@@ -119,10 +220,12 @@ void linear_sphere_contacts(const ContactBlockInput& in, long first, int count, 
     out.t2x[k] = touching ? a2y * -fz - a2z * -fy : 0.0;
     out.t2y[k] = touching ? a2z * -fx - a2x * -fz : 0.0;
     out.t2z[k] = touching ? a2x * -fy - a2y * -fx : 0.0;
-    out.hx[k] = touching ? hx : 0.0;
-    out.hy[k] = touching ? hy : 0.0;
-    out.hz[k] = touching ? hz : 0.0;
-    out.overlap[k] = touching ? overlap : 0.0;
+    if (lane && sphere_pair) {
+      history_x[q] = touching ? hx : 0.0;
+      history_y[q] = touching ? hy : 0.0;
+      history_z[q] = touching ? hz : 0.0;
+      history_overlap[q] = touching ? overlap : 0.0;
+    }
   }
 }
 

@@ -307,7 +307,8 @@ void DemSystem::build_pairs() {
   };
   std::sort(pairs.begin(), pairs.end(), before);
   // Carry the histories of the pairs that stay (both lists sorted: one merge pass).
-  std::vector<ContactHistory> history(pairs.size());
+  ContactHistories history;
+  history.assign(pairs.size());
   std::vector<unsigned char> touching(pairs.size(), 0);
   for (std::size_t p = 0, q = 0; p < pairs.size() && q < pairs_.size();) {
     if (before(pairs_[q], pairs[p])) {
@@ -315,7 +316,7 @@ void DemSystem::build_pairs() {
     } else if (before(pairs[p], pairs_[q])) {
       ++p;
     } else {
-      history[p] = history_[q];
+      history.set(p, history_.get(q));
       touching[p] = touching_[q];
       ++p;
       ++q;
@@ -349,6 +350,15 @@ void DemSystem::index_pairs() {
   for (std::size_t p = 0; p < pairs_.size(); ++p) {
     const std::uint32_t j = pairs_[p].j;
     slot_[p] = static_cast<std::uint32_t>(j < n ? fill[j]++ : wall_slot++);
+  }
+  if (in_blocks()) {  // the pairs' dampings, as constants() gives them
+    pair_normal_damping_.resize(pairs_.size());
+    pair_tangential_damping_.resize(pairs_.size());
+    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+      const PairConstants c = constants(pairs_[p].i, pairs_[p].j);
+      pair_normal_damping_[p] = c.normal_damping;
+      pair_tangential_damping_[p] = c.tangential_damping;
+    }
   }
 }
 
@@ -420,7 +430,7 @@ std::optional<ContactResult> DemSystem::pair_load(long p, const BodyMotion& b1, 
                                                     : geometry(pair);
   if (!g) {
     if (touching_[p]) {
-      history_[p] = {};
+      history_.set(p, {});
       touching_[p] = 0;
       loads_[slot_[p]] = {};
     }
@@ -429,7 +439,9 @@ std::optional<ContactResult> DemSystem::pair_load(long p, const BodyMotion& b1, 
   const BodyMotion b2 =
       wall ? BodyMotion{}
            : BodyMotion{spheres_.velocity[pair.j], spheres_.angular_velocity[pair.j]};
-  const ContactResult r = contact_force(constants(pair.i, pair.j), *g, b1, b2, dt, history_[p]);
+  ContactHistory h = history_.get(p);
+  const ContactResult r = contact_force(constants(pair.i, pair.j), *g, b1, b2, dt, h);
+  history_.set(p, h);
   loads_[slot_[p]] = {-r.force, r.torque_2};  // scattered stores, read back in order
   touching_[p] = 1;
   return r;
@@ -469,17 +481,21 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
   const long n = static_cast<long>(spheres_.size());
   if (n == 0) return;
   const bool any_suppressed = !walls_.triangles.empty();
-  fixed_flags_.assign(spheres_.fixed.begin(), spheres_.fixed.end());
-  ContactBlockInput in = contact_block_spheres(spheres_, fixed_flags_.data());
+  pack_contact_spheres(spheres_, contact_spheres_);
+  ContactBlockInput in{};
+  in.spheres_state = contact_spheres_.data();
+  in.spheres = static_cast<std::uint32_t>(n);
   static_assert(sizeof(Pair) == 2 * sizeof(std::uint32_t));
   in.pairs = pairs_.empty() ? nullptr : &pairs_.front().i;  // read only where there are pairs
-  in.history = history_.data();
+  in.normal_damping = pair_normal_damping_.data();
+  in.tangential_damping = pair_tangential_damping_.data();
+  in.tangential_x = history_.tangential[0].data();
+  in.tangential_y = history_.tangential[1].data();
+  in.tangential_z = history_.tangential[2].data();
+  in.overlap = history_.overlap.data();
   in.normal_stiffness = base_.normal_stiffness;
   in.tangential_stiffness = base_.tangential_stiffness;
   in.friction = base_.friction;
-  in.normal_damping_rate = config_.normal_damping_rate;
-  in.restitution_factor = restitution_factor_;
-  in.tangential_damping_rate = config_.tangential_damping_rate;
   for (int a = 0; a < 3; ++a)
     in.period[a] = config_.periodic[a] ? config_.box_upper[a] - config_.box_lower[a] : 0.0;
 #pragma omp parallel if (n > 1024)
@@ -512,19 +528,13 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
           }
           continue;
         }
-        ContactHistory& h = history_[p];
-        h.tangential = {out.hx[k], out.hy[k], out.hz[k]};
-        h.overlap = out.overlap[k];
+        // Without branches (a third of the pairs do not touch, in no predictable order): an
+        // untouching pair's outputs are zeros, which add nothing.
         touching_[p] = static_cast<unsigned char>(out.touching[k]);
-        if (out.touching[k]) {
-          const Vec3 f{out.fx[k], out.fy[k], out.fz[k]};
-          force += f;
-          torque += Vec3{out.t1x[k], out.t1y[k], out.t1z[k]};
-          loads_[slot_[p]] = {-f, {out.t2x[k], out.t2y[k], out.t2z[k]}};
-        } else {
-          h.rolling = {};
-          loads_[slot_[p]] = {};
-        }
+        const Vec3 f{out.fx[k], out.fy[k], out.fz[k]};
+        force += f;
+        torque += Vec3{out.t1x[k], out.t1y[k], out.t1z[k]};
+        loads_[slot_[p]] = {-f, {out.t2x[k], out.t2y[k], out.t2z[k]}};
       }
     }
     // The last sphere with pairs, and those after it without any.
@@ -538,7 +548,7 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
 void DemSystem::compute_loads(double dt) {
   const long n = static_cast<long>(spheres_.size());
   if (!walls_.triangles.empty()) suppress_duplicate_triangle_contacts();
-  if (base_.model == NormalModel::linear && !(base_.rolling_stiffness > 0)) {
+  if (in_blocks()) {
     compute_first_body_loads_in_blocks(dt);
   } else {
     compute_first_body_loads(dt);
@@ -610,7 +620,9 @@ void DemSystem::save_state(io::CheckpointWriter& out) const {
     out.put(std::string("dem/spheres/") + name, a);
   });
   out.put("dem/pairs", pairs_);
-  out.put("dem/history", history_);
+  std::vector<ContactHistory> history(history_.size());  // one record per pair
+  for (std::size_t p = 0; p < history.size(); ++p) history[p] = history_.get(p);
+  out.put("dem/history", history);
   out.put("dem/touching", touching_);
   out.put("dem/second_loads", loads_);  // -F and T_2 per slot (before: "dem/loads", per pair)
   out.put("dem/suppressed", suppressed_);
@@ -631,7 +643,10 @@ void DemSystem::load_state(const io::CheckpointReader& in) {
                                "), this scenario has " + std::to_string(n));
   });
   in.get("dem/pairs", pairs_);
-  in.get("dem/history", history_);
+  std::vector<ContactHistory> history;
+  in.get("dem/history", history);
+  history_.assign(history.size());
+  for (std::size_t p = 0; p < history.size(); ++p) history_.set(p, history[p]);
   in.get("dem/touching", touching_);
   in.get("dem/second_loads", loads_);
   in.get("dem/suppressed", suppressed_);
@@ -719,7 +734,7 @@ double DemSystem::elastic_energy() const {
     const auto g = geometry(pairs_[p]);
     if (!g) continue;
     const PairConstants c = constants(pairs_[p].i, pairs_[p].j);
-    const ContactHistory& h = history_[p];
+    const ContactHistory h = history_.get(p);
     if (c.model == NormalModel::hertz) {
       const double root = std::sqrt(c.effective_radius * g->overlap);
       e += 8.0 / 15.0 * c.effective_young * root * g->overlap * g->overlap;

@@ -294,18 +294,45 @@ TEST(DemContactBlock, MatchesContactForcePairByPair) {
     history[k].tangential = size * random_unit();
     history[k].overlap = 1e-4 * u(rng);
   }
-  const std::vector<std::int32_t> fixed(s.fixed.begin(), s.fixed.end());
+  std::vector<ContactSphere> records;
+  pack_contact_spheres(s, records);
   for (const double damping_rate : {0.0, 50.0}) {
     SCOPED_TRACE(damping_rate);
-    ContactBlockInput in = contact_block_spheres(s, fixed.data());
+    // The pair's constants as DemSystem::constants gives them.
+    const auto constants = [&](std::uint32_t i, std::uint32_t j) {
+      const double m1 = s.mass[i], m2 = s.mass[j];
+      const double m_e = s.fixed[j] ? m1 : s.fixed[i] ? m2 : m1 * m2 / (m1 + m2);
+      PairConstants c;
+      c.normal_stiffness = 2e5;
+      c.tangential_stiffness = 2.0 / 7.0 * 2e5;
+      c.friction = 0.5;
+      c.normal_damping = damping_rate > 0 ? m_e * damping_rate : 0.4 * std::sqrt(2e5 * m_e);
+      c.tangential_damping = m_e * 30;
+      return c;
+    };
+    std::vector<double> normal_damping(n_pairs), tangential_damping(n_pairs);
+    for (int k = 0; k < n_pairs; ++k) {
+      if (pairs[2 * k + 1] >= spheres) continue;
+      const PairConstants c = constants(pairs[2 * k], pairs[2 * k + 1]);
+      normal_damping[k] = c.normal_damping;
+      tangential_damping[k] = c.tangential_damping;
+    }
+    ContactBlockInput in{};
+    in.spheres_state = records.data();
+    in.spheres = spheres;
     in.pairs = pairs.data();
-    in.history = history.data();
+    in.normal_damping = normal_damping.data();
+    in.tangential_damping = tangential_damping.data();
+    ContactHistories updated;  // the kernel's, updated in place
+    updated.assign(n_pairs);
+    for (int k = 0; k < n_pairs; ++k) updated.set(k, history[k]);
+    in.tangential_x = updated.tangential[0].data();
+    in.tangential_y = updated.tangential[1].data();
+    in.tangential_z = updated.tangential[2].data();
+    in.overlap = updated.overlap.data();
     in.normal_stiffness = 2e5;
     in.tangential_stiffness = 2.0 / 7.0 * 2e5;
     in.friction = 0.5;
-    in.normal_damping_rate = damping_rate;
-    in.restitution_factor = 0.4;
-    in.tangential_damping_rate = 30;
     in.period[0] = in.period[1] = period;
     in.period[2] = 0;
     long touching = 0, sliding = 0, fixed_pairs = 0, images = 0;
@@ -316,8 +343,10 @@ TEST(DemContactBlock, MatchesContactForcePairByPair) {
       for (int k = 0; k < count; ++k) {
         const long p = first + k;
         const std::uint32_t i = pairs[2 * p], j = pairs[2 * p + 1];
-        if (j >= spheres) {  // a wall: the scalar path's
+        if (j >= spheres) {  // a wall: the scalar path's, its history untouched
           EXPECT_EQ(out.touching[k], 0) << p;
+          EXPECT_EQ(updated.get(p).tangential, history[p].tangential) << p;
+          EXPECT_EQ(updated.overlap[p], history[p].overlap) << p;
           continue;
         }
         // The scalar reference: the partner's image next to sphere i, and the pair's
@@ -332,21 +361,12 @@ TEST(DemContactBlock, MatchesContactForcePairByPair) {
         ASSERT_EQ(out.touching[k], g.has_value() ? 1 : 0) << p;
         if (!g) {
           EXPECT_EQ(out.fx[k], 0.0);
-          EXPECT_EQ(out.hx[k], 0.0);
+          EXPECT_EQ(updated.get(p).tangential, Vec3{}) << p;  // an ended contact forgets
           continue;
         }
         ++touching;
-        const double m1 = s.mass[i], m2 = s.mass[j];
-        const double m_e = s.fixed[j] ? m1 : s.fixed[i] ? m2 : m1 * m2 / (m1 + m2);
         fixed_pairs += s.fixed[i] || s.fixed[j];
-        PairConstants c;
-        c.normal_stiffness = in.normal_stiffness;
-        c.tangential_stiffness = in.tangential_stiffness;
-        c.friction = in.friction;
-        c.normal_damping = damping_rate > 0
-                               ? m_e * damping_rate
-                               : in.restitution_factor * std::sqrt(c.normal_stiffness * m_e);
-        c.tangential_damping = m_e * in.tangential_damping_rate;
+        const PairConstants c = constants(i, j);
         ContactHistory h = history[p];
         const ContactResult r = contact_force(c, *g, {s.velocity[i], s.angular_velocity[i]},
                                               {s.velocity[j], s.angular_velocity[j]}, dt, h);
@@ -355,14 +375,14 @@ TEST(DemContactBlock, MatchesContactForcePairByPair) {
         const double f_scale = c.normal_stiffness * 0.05 * (s.radius[i] + s.radius[j]);
         const double t_scale = 0.06 * f_scale, h_scale = 1e-2;
         const Vec3 f{out.fx[k], out.fy[k], out.fz[k]}, t1{out.t1x[k], out.t1y[k], out.t1z[k]},
-            t2{out.t2x[k], out.t2y[k], out.t2z[k]}, ht{out.hx[k], out.hy[k], out.hz[k]};
+            t2{out.t2x[k], out.t2y[k], out.t2z[k]}, ht = updated.get(p).tangential;
         for (int a = 0; a < 3; ++a) {
           ASSERT_NEAR(f[a], r.force[a], 1e-12 * f_scale) << p << " axis " << a;
           ASSERT_NEAR(t1[a], r.torque_1[a], 1e-12 * t_scale) << p << " axis " << a;
           ASSERT_NEAR(t2[a], r.torque_2[a], 1e-12 * t_scale) << p << " axis " << a;
           ASSERT_NEAR(ht[a], h.tangential[a], 1e-12 * h_scale) << p << " axis " << a;
         }
-        EXPECT_NEAR(out.overlap[k], h.overlap, 1e-15) << p;
+        EXPECT_NEAR(updated.overlap[p], h.overlap, 1e-15) << p;
       }
     }
     // Every regime was met.

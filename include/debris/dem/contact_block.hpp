@@ -5,56 +5,55 @@
 // compiler vectorises it; DemSystem uses it for the sphere pairs of linear systems without
 // rolling resistance, and contact_force for everything else.
 #include <cstdint>
+#include <vector>
 
 #include "debris/dem/bodies.hpp"
 #include "debris/dem/contact_model.hpp"
 
 namespace debris::dem {
 
-// What every pair of the block reads: the spheres (arrays of Vec3 as 3 doubles each), the
-// pairs (i, j interleaved; j >= spheres: a wall, left untouching) and their histories, and the
-// constants of the linear model (G_n = m_e gamma_n when gamma_n > 0, else
-// restitution_factor sqrt(K_n m_e); G_t = m_e gamma_t).
+// A sphere as the contact blocks read it: three 32-byte records, each loaded with one
+// instruction (and 8 spheres' turned into lanes by a transposition) where the lanes of a
+// block would otherwise gather every value apart.
+struct ContactSphere {
+  alignas(32) double position_radius[4];  // x, y, z, R
+  double velocity[4];                     // v, 0
+  double spin[4];                         // omega, 0
+};
+
+// The spheres' current records (resized to the set).
+void pack_contact_spheres(const SphereSet& s, std::vector<ContactSphere>& records);
+
+// What every pair of the block reads: the spheres' records, the pairs (i, j interleaved; j >=
+// spheres: a wall, left untouching), each pair's dampings G_n and G_t (DemSystem's pair
+// constants), and the stiffnesses and friction of the linear model. The tangential springs
+// and overlaps of the pairs' histories (ContactHistories' arrays) are read and updated in
+// place: those of the sphere pairs; a wall pair's are left to the caller.
 struct ContactBlockInput {
-  const double *position, *velocity, *angular_velocity, *radius, *mass;
-  const std::int32_t* fixed;  // 0 or 1 (32 bits: the lanes gather it)
-  const std::uint32_t* pairs;
-  const ContactHistory* history;
+  const ContactSphere* spheres_state;
+  const std::uint32_t* pairs;  // read as one 64-bit word per pair
+  const double *normal_damping, *tangential_damping;
+  double *tangential_x, *tangential_y, *tangential_z, *overlap;
   std::uint32_t spheres;
   double normal_stiffness, tangential_stiffness, friction;
-  double normal_damping_rate, restitution_factor, tangential_damping_rate;
   // Periods of the periodic axes (0 along closed ones): the minimum image.
   double period[3];
 };
 
-// The sphere fields of a ContactBlockInput from a sphere set, with `fixed` its fixity flags as
-// 32-bit words (the rest is the caller's).
-inline ContactBlockInput contact_block_spheres(const SphereSet& s, const std::int32_t* fixed) {
-  ContactBlockInput in{};
-  in.position = s.position.data()->data();
-  in.velocity = s.velocity.data()->data();
-  in.angular_velocity = s.angular_velocity.data()->data();
-  in.radius = s.radius.data();
-  in.mass = s.mass.data();
-  in.fixed = fixed;
-  in.spheres = static_cast<std::uint32_t>(s.size());
-  return in;
-}
-
 inline constexpr int kContactBlock = 64;
 
-// Per lane: whether the spheres touch, the force on sphere i (F), the torques on i and j
-// (T_1 = r_1c x F, T_2 = -(r_2c x F)), and the updated tangential history and overlap.
+// Per lane: whether the spheres touch, the force on sphere i (F) and the torques on i and j
+// (T_1 = r_1c x F, T_2 = -(r_2c x F)).
 struct ContactBlockOutput {
   double fx[kContactBlock], fy[kContactBlock], fz[kContactBlock];
   double t1x[kContactBlock], t1y[kContactBlock], t1z[kContactBlock];
   double t2x[kContactBlock], t2y[kContactBlock], t2z[kContactBlock];
-  double hx[kContactBlock], hy[kContactBlock], hz[kContactBlock], overlap[kContactBlock];
   std::int64_t touching[kContactBlock];  // 0 or 1 (64 bits: one lane width for all outputs)
 };
 
 // The pairs first .. first + count - 1 (0 < count <= kContactBlock) over a step dt: lane k is
-// pair first + k. Untouching pairs and wall pairs give zero loads and a zero history.
+// pair first + k. Untouching pairs and wall pairs give zero loads; an untouching sphere pair's
+// history becomes zero.
 void linear_sphere_contacts(const ContactBlockInput& in, long first, int count, double dt,
                             ContactBlockOutput& out);
 

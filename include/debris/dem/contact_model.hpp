@@ -6,7 +6,10 @@
 // normal, damping, tangential and rolling sub-models. They are inline: the pair loops call
 // them for every contact at every step.
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
+#include <vector>
 
 #include "debris/dem/vec3.hpp"
 
@@ -56,6 +59,37 @@ struct ContactHistory {
   Vec3 tangential{};   // xi (m); Hertz-Mindlin: the elastic tangential force (N)
   Vec3 rolling{};      // xi_r (m)
   double overlap = 0;  // delta of the last update (Hertz-Mindlin unloading)
+};
+
+// The histories of a pair list, one array per component: the contact blocks load and store
+// the tangential springs of consecutive pairs as vectors.
+struct ContactHistories {
+  std::array<std::vector<double>, 3> tangential, rolling;
+  std::vector<double> overlap;
+
+  std::size_t size() const { return overlap.size(); }
+  void assign(std::size_t pairs) {  // all zero
+    for (auto* a : {&tangential, &rolling}) {
+      for (std::vector<double>& c : *a) c.assign(pairs, 0.0);
+    }
+    overlap.assign(pairs, 0.0);
+  }
+  ContactHistory get(std::size_t p) const {
+    ContactHistory h;
+    for (int a = 0; a < 3; ++a) {
+      h.tangential[a] = tangential[a][p];
+      h.rolling[a] = rolling[a][p];
+    }
+    h.overlap = overlap[p];
+    return h;
+  }
+  void set(std::size_t p, const ContactHistory& h) {
+    for (int a = 0; a < 3; ++a) {
+      tangential[a][p] = h.tangential[a];
+      rolling[a][p] = h.rolling[a];
+    }
+    overlap[p] = h.overlap;
+  }
 };
 
 // Force on body 1 (body 2 gets its negative) and the torques on each.

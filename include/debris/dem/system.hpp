@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "debris/dem/bodies.hpp"
+#include "debris/dem/contact_block.hpp"
 #include "debris/dem/contact_model.hpp"
 #include "debris/io/checkpoint.hpp"
 
@@ -150,7 +151,7 @@ class DemSystem {
   std::vector<Pair> pairs_;
   PairConstants base_;
   double restitution_factor_ = 0;  // 2 |ln e| / sqrt(pi^2 + ln^2 e)
-  std::vector<ContactHistory> history_;
+  ContactHistories history_;
   std::vector<unsigned char> touching_;
   // What the second body of each pair (sphere j or the wall) receives: -F and T_2, at the
   // pair's slot: the pairs of each sphere as the second body side by side (sphere order, then
@@ -161,7 +162,14 @@ class DemSystem {
   std::vector<SecondLoad> loads_;
   std::vector<std::uint32_t> slot_;  // per pair
   std::vector<Vec3> external_force_, external_torque_;
-  std::vector<std::int32_t> fixed_flags_;  // spheres_.fixed, as the contact blocks read it
+  // The contact blocks' input: the spheres' records, and each pair's G_n and G_t.
+  std::vector<ContactSphere> contact_spheres_;
+  std::vector<double> pair_normal_damping_, pair_tangential_damping_;
+  // Whether the sphere pairs go through the contact blocks: the linear model without rolling
+  // resistance.
+  bool in_blocks() const {
+    return base_.model == NormalModel::linear && !(base_.rolling_stiffness > 0);
+  }
   Vec3 wall_impulse_{};
   Vec3 wall_force_on_spheres() const;
   // Per sphere i: its pairs as the first body, pairs_[first_start_[i] .. first_start_[i + 1]),
