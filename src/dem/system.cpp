@@ -344,12 +344,12 @@ void DemSystem::index_pairs() {
     second_start_[i + 1] += second_start_[i];
   }
   // Slots: each sphere's second-body pairs in pair order, then the wall pairs in pair order.
-  slot_.assign(pairs_.size(), 0);
+  slot_pairs_.assign(pairs_.size(), 0);
   std::vector<long> fill(second_start_.begin(), second_start_.end() - 1);
   long wall_slot = second_start_[n];
   for (std::size_t p = 0; p < pairs_.size(); ++p) {
     const std::uint32_t j = pairs_[p].j;
-    slot_[p] = static_cast<std::uint32_t>(j < n ? fill[j]++ : wall_slot++);
+    slot_pairs_[j < n ? fill[j]++ : wall_slot++] = static_cast<std::uint32_t>(p);
   }
   if (in_blocks()) {  // the pairs' dampings, as constants() gives them
     pair_normal_damping_.resize(pairs_.size());
@@ -432,7 +432,7 @@ std::optional<ContactResult> DemSystem::pair_load(long p, const BodyMotion& b1, 
     if (touching_[p]) {
       history_.set(p, {});
       touching_[p] = 0;
-      loads_[slot_[p]] = {};
+      loads_[p] = {};
     }
     return std::nullopt;
   }
@@ -442,7 +442,7 @@ std::optional<ContactResult> DemSystem::pair_load(long p, const BodyMotion& b1, 
   ContactHistory h = history_.get(p);
   const ContactResult r = contact_force(constants(pair.i, pair.j), *g, b1, b2, dt, h);
   history_.set(p, h);
-  loads_[slot_[p]] = {-r.force, r.torque_2};  // scattered stores, read back in order
+  loads_[p] = {-r.force, r.torque_2};
   touching_[p] = 1;
   return r;
 }
@@ -534,7 +534,7 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
         const Vec3 f{out.fx[k], out.fy[k], out.fz[k]};
         force += f;
         torque += Vec3{out.t1x[k], out.t1y[k], out.t1z[k]};
-        loads_[slot_[p]] = {-f, {out.t2x[k], out.t2y[k], out.t2z[k]}};
+        loads_[p] = {-f, {out.t2x[k], out.t2y[k], out.t2z[k]}};
       }
     }
     // The last sphere with pairs, and those after it without any.
@@ -560,7 +560,7 @@ void DemSystem::compute_loads(double dt) {
     if (spheres_.fixed[j]) continue;
     Vec3 force = spheres_.force[j], torque = spheres_.torque[j];
     for (long k = second_start_[j]; k < second_start_[j + 1]; ++k) {
-      const SecondLoad& load = loads_[k];
+      const SecondLoad& load = loads_[slot_pairs_[k]];
       force += load.force;
       torque += load.torque;
     }
@@ -624,7 +624,9 @@ void DemSystem::save_state(io::CheckpointWriter& out) const {
   for (std::size_t p = 0; p < history.size(); ++p) history[p] = history_.get(p);
   out.put("dem/history", history);
   out.put("dem/touching", touching_);
-  out.put("dem/second_loads", loads_);  // -F and T_2 per slot (before: "dem/loads", per pair)
+  std::vector<SecondLoad> by_slot(loads_.size());  // -F and T_2 per slot (as before)
+  for (std::size_t k = 0; k < by_slot.size(); ++k) by_slot[k] = loads_[slot_pairs_[k]];
+  out.put("dem/second_loads", by_slot);
   out.put("dem/suppressed", suppressed_);
   out.put("dem/external_force", external_force_);
   out.put("dem/external_torque", external_torque_);
@@ -648,7 +650,8 @@ void DemSystem::load_state(const io::CheckpointReader& in) {
   history_.assign(history.size());
   for (std::size_t p = 0; p < history.size(); ++p) history_.set(p, history[p]);
   in.get("dem/touching", touching_);
-  in.get("dem/second_loads", loads_);
+  std::vector<SecondLoad> by_slot;
+  in.get("dem/second_loads", by_slot);
   in.get("dem/suppressed", suppressed_);
   in.get("dem/external_force", external_force_);
   in.get("dem/external_torque", external_torque_);
@@ -657,11 +660,13 @@ void DemSystem::load_state(const io::CheckpointReader& in) {
   in.get("dem/built_at", built_at_);
   in.get("dem/builds", builds_);
   const std::size_t pairs = pairs_.size();
-  if (history_.size() != pairs || touching_.size() != pairs || loads_.size() != pairs ||
+  if (history_.size() != pairs || touching_.size() != pairs || by_slot.size() != pairs ||
       suppressed_.size() > pairs)
     throw std::runtime_error("checkpoint: DEM pair arrays of different lengths (" +
                              std::to_string(pairs) + " pairs)");
   index_pairs();
+  loads_.resize(pairs);
+  for (std::size_t k = 0; k < pairs; ++k) loads_[slot_pairs_[k]] = by_slot[k];
 }
 
 void DemSystem::set_external_loads(const std::vector<Vec3>& force,
@@ -686,8 +691,9 @@ std::vector<Vec3> DemSystem::contact_forces() const {
   const std::size_t n = spheres_.size();
   std::vector<Vec3> f(n, Vec3{});
   for (std::size_t i = 0; i < n; ++i) {
-    for (long p = first_start_[i]; p < first_start_[i + 1]; ++p) f[i] -= loads_[slot_[p]].force;
-    for (long k = second_start_[i]; k < second_start_[i + 1]; ++k) f[i] += loads_[k].force;
+    for (long p = first_start_[i]; p < first_start_[i + 1]; ++p) f[i] -= loads_[p].force;
+    for (long k = second_start_[i]; k < second_start_[i + 1]; ++k)
+      f[i] += loads_[slot_pairs_[k]].force;
   }
   return f;
 }
@@ -696,7 +702,7 @@ std::vector<Vec3> DemSystem::wall_forces() const {
   std::vector<Vec3> f(wall_count(), Vec3{});
   const std::size_t n = spheres_.size();
   for (std::size_t p = 0; p < pairs_.size(); ++p) {
-    if (pairs_[p].j >= n) f[pairs_[p].j - n] += loads_[slot_[p]].force;  // the wall's -F
+    if (pairs_[p].j >= n) f[pairs_[p].j - n] += loads_[p].force;  // the wall's -F
   }
   return f;
 }

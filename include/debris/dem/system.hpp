@@ -153,14 +153,15 @@ class DemSystem {
   double restitution_factor_ = 0;  // 2 |ln e| / sqrt(pi^2 + ln^2 e)
   ContactHistories history_;
   std::vector<unsigned char> touching_;
-  // What the second body of each pair (sphere j or the wall) receives: -F and T_2, at the
-  // pair's slot: the pairs of each sphere as the second body side by side (sphere order, then
-  // pair order), then the wall pairs. The first body sums its share while the pair is computed.
+  // What the second body of each pair (sphere j or the wall) receives: -F and T_2, per pair,
+  // stored in pair order as the pairs are computed (the first body sums its share then). The
+  // slots list the pairs of each sphere as the second body side by side (sphere order, then
+  // pair order), then the wall pairs: each sphere reads its own there.
   struct SecondLoad {
     Vec3 force{}, torque{};
   };
   std::vector<SecondLoad> loads_;
-  std::vector<std::uint32_t> slot_;  // per pair
+  std::vector<std::uint32_t> slot_pairs_;  // per slot: the pair
   std::vector<Vec3> external_force_, external_torque_;
   // The contact blocks' input: the spheres' records, and each pair's G_n and G_t.
   std::vector<ContactSphere> contact_spheres_;
