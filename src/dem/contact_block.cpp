@@ -37,84 +37,91 @@ struct BlockSpheres {
   alignas(64) std::int64_t sphere_pair[kContactBlock];  // 0 for a wall pair
 };
 
-// The spheres i and j of lanes k .. k + 7 (record indices), and whether each is a sphere pair.
-void block_lanes(const ContactBlockInput& in, long first, int count, int k, long i[8], long j[8],
-                 BlockSpheres& b) {
-  for (int l = 0; l < 8; ++l) {
-    const long p = first + std::min(k + l, count - 1);
-    const long second = in.pairs[2 * p + 1];
-    i[l] = in.pairs[2 * p];
-    b.sphere_pair[k + l] = second < in.spheres;
-    j[l] = second < in.spheres ? second : i[l];
-  }
-}
-
 #if defined(__AVX512F__)
-// Lanes k .. k + 7 of the first n columns from the records of 8 spheres (4 doubles each): the
+// Lanes k .. k + 7 of the first n columns from a record of 8 spheres (4 doubles each): the
 // records paired into 512-bit registers, interleaved, and each column picked from two of them.
 // GCC vectorises the scalar version's reads element by element (a load and an insert per
-// value and lane: half the instructions of a block), and gathers are slower still.
-template <int n>
-void transpose(const double* const rows[8], double (*columns)[kContactBlock], int k) {
-  // The masked forms with every lane set: GCC 12's unmasked ones pass an undefined register
-  // through, which -Wuninitialized rejects.
-  constexpr __mmask8 all = 0xFF;
+// value and lane: half the instructions of a block), and gathers are slower still. The masked
+// forms with every lane set: GCC 12's unmasked ones pass an undefined register through, which
+// -Wuninitialized rejects.
+constexpr __mmask8 kAll = 0xFF;
+
+template <int n, double (ContactSphere::*record)[4]>
+void transpose(const ContactSphere* const spheres[8], double (*columns)[kContactBlock], int k) {
   __m512d z[4];
   for (int r = 0; r < 4; ++r) {
-    z[r] = _mm512_maskz_insertf64x4(all, _mm512_castpd256_pd512(_mm256_load_pd(rows[r])),
-                                    _mm256_load_pd(rows[r + 4]), 1);
+    z[r] =
+        _mm512_maskz_insertf64x4(kAll, _mm512_castpd256_pd512(_mm256_load_pd(spheres[r]->*record)),
+                                 _mm256_load_pd(spheres[r + 4]->*record), 1);
   }
   // Of records a, b and e, f (rows r, r + 1, r + 4, r + 5): (a0 b0 a2 b2 e0 f0 e2 f2), and the
   // same of values 1 and 3.
-  const __m512d even_01 = _mm512_maskz_unpacklo_pd(all, z[0], z[1]),
-                odd_01 = _mm512_maskz_unpackhi_pd(all, z[0], z[1]);
-  const __m512d even_23 = _mm512_maskz_unpacklo_pd(all, z[2], z[3]),
-                odd_23 = _mm512_maskz_unpackhi_pd(all, z[2], z[3]);
+  const __m512d even_01 = _mm512_maskz_unpacklo_pd(kAll, z[0], z[1]),
+                odd_01 = _mm512_maskz_unpackhi_pd(kAll, z[0], z[1]);
+  const __m512d even_23 = _mm512_maskz_unpacklo_pd(kAll, z[2], z[3]),
+                odd_23 = _mm512_maskz_unpackhi_pd(kAll, z[2], z[3]);
   const __m512i value_01 = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0);
   const __m512i value_23 = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
-  _mm512_store_pd(columns[0] + k, _mm512_maskz_permutex2var_pd(all, even_01, value_01, even_23));
-  _mm512_store_pd(columns[1] + k, _mm512_maskz_permutex2var_pd(all, odd_01, value_01, odd_23));
-  _mm512_store_pd(columns[2] + k, _mm512_maskz_permutex2var_pd(all, even_01, value_23, even_23));
+  _mm512_store_pd(columns[0] + k, _mm512_maskz_permutex2var_pd(kAll, even_01, value_01, even_23));
+  _mm512_store_pd(columns[1] + k, _mm512_maskz_permutex2var_pd(kAll, odd_01, value_01, odd_23));
+  _mm512_store_pd(columns[2] + k, _mm512_maskz_permutex2var_pd(kAll, even_01, value_23, even_23));
   if constexpr (n > 3)
-    _mm512_store_pd(columns[3] + k, _mm512_maskz_permutex2var_pd(all, odd_01, value_23, odd_23));
+    _mm512_store_pd(columns[3] + k, _mm512_maskz_permutex2var_pd(kAll, odd_01, value_23, odd_23));
 }
 
 void gather_spheres(const ContactBlockInput& in, long first, int count, BlockSpheres& b) {
-  const ContactSphere* state = in.spheres_state;
+  static_assert(sizeof(ContactSphere) == 96);
+  const __m512i lane = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
+  const __m512i last = _mm512_set1_epi64(first + count - 1);
+  const __m512i spheres = _mm512_set1_epi64(in.spheres);
+  const __m512i state = _mm512_set1_epi64(reinterpret_cast<std::intptr_t>(in.spheres_state));
+  // The address of sphere i's record: state + 96 i = state + 64 i + 32 i.
+  const auto record = [&](__m512i i) {
+    return _mm512_add_epi64(state, _mm512_add_epi64(_mm512_maskz_slli_epi64(kAll, i, 6),
+                                                    _mm512_maskz_slli_epi64(kAll, i, 5)));
+  };
   for (int k = 0; k < kContactBlock; k += 8) {
-    long i[8], j[8];
-    block_lanes(in, first, count, k, i, j, b);
-    const auto side = [&](const long* index, double(*position)[kContactBlock],
-                          double(*velocity)[kContactBlock], double(*spin)[kContactBlock]) {
-      const double* rows[8];
-      for (int l = 0; l < 8; ++l) rows[l] = state[index[l]].position_radius;
-      transpose<4>(rows, position, k);
-      for (int l = 0; l < 8; ++l) rows[l] = state[index[l]].velocity;
-      transpose<3>(rows, velocity, k);
-      for (int l = 0; l < 8; ++l) rows[l] = state[index[l]].spin;
-      transpose<3>(rows, spin, k);
-    };
-    side(i, b.position_1, b.velocity_1, b.spin_1);
-    side(j, b.position_2, b.velocity_2, b.spin_2);
+    // The pairs' (i, j) words, i in the low half: 8 in a row, or the last repeated.
+    const __m512i word =
+        k + 8 <= count ? _mm512_loadu_si512(in.pairs + 2 * (first + k))
+                       : _mm512_mask_i64gather_epi64(
+                             _mm512_setzero_si512(), kAll,
+                             _mm512_maskz_min_epi64(
+                                 kAll, _mm512_add_epi64(_mm512_set1_epi64(first + k), lane), last),
+                             in.pairs, 8);
+    const __m512i i = _mm512_and_si512(word, _mm512_set1_epi64(0xffffffff));
+    const __m512i second = _mm512_maskz_srli_epi64(kAll, word, 32);
+    const __mmask8 sphere_pair = _mm512_cmplt_epi64_mask(second, spheres);
+    _mm512_store_si512(b.sphere_pair + k, _mm512_maskz_set1_epi64(sphere_pair, 1));
+    alignas(64) const ContactSphere* sphere_1[8];
+    alignas(64) const ContactSphere* sphere_2[8];
+    _mm512_store_si512(sphere_1, record(i));
+    _mm512_store_si512(sphere_2, record(_mm512_mask_blend_epi64(sphere_pair, i, second)));
+    transpose<4, &ContactSphere::position_radius>(sphere_1, b.position_1, k);
+    transpose<3, &ContactSphere::velocity>(sphere_1, b.velocity_1, k);
+    transpose<3, &ContactSphere::spin>(sphere_1, b.spin_1, k);
+    transpose<4, &ContactSphere::position_radius>(sphere_2, b.position_2, k);
+    transpose<3, &ContactSphere::velocity>(sphere_2, b.velocity_2, k);
+    transpose<3, &ContactSphere::spin>(sphere_2, b.spin_2, k);
   }
 }
 #else
 void gather_spheres(const ContactBlockInput& in, long first, int count, BlockSpheres& b) {
   const ContactSphere* state = in.spheres_state;
-  for (int k = 0; k < kContactBlock; k += 8) {
-    long i[8], j[8];
-    block_lanes(in, first, count, k, i, j, b);
-    for (int l = 0; l < 8; ++l) {
-      for (int a = 0; a < 4; ++a) {
-        b.position_1[a][k + l] = state[i[l]].position_radius[a];
-        b.position_2[a][k + l] = state[j[l]].position_radius[a];
-      }
-      for (int a = 0; a < 3; ++a) {
-        b.velocity_1[a][k + l] = state[i[l]].velocity[a];
-        b.velocity_2[a][k + l] = state[j[l]].velocity[a];
-        b.spin_1[a][k + l] = state[i[l]].spin[a];
-        b.spin_2[a][k + l] = state[j[l]].spin[a];
-      }
+  for (int k = 0; k < kContactBlock; ++k) {
+    const long p = first + std::min(k, count - 1);
+    const long i = in.pairs[2 * p], second = in.pairs[2 * p + 1];
+    b.sphere_pair[k] = second < in.spheres;
+    const long j = second < in.spheres ? second : i;
+    for (int a = 0; a < 4; ++a) {
+      b.position_1[a][k] = state[i].position_radius[a];
+      b.position_2[a][k] = state[j].position_radius[a];
+    }
+    for (int a = 0; a < 3; ++a) {
+      b.velocity_1[a][k] = state[i].velocity[a];
+      b.velocity_2[a][k] = state[j].velocity[a];
+      b.spin_1[a][k] = state[i].spin[a];
+      b.spin_2[a][k] = state[j].spin[a];
     }
   }
 }

@@ -504,12 +504,14 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
     const int threads = omp_get_num_threads(), thread = omp_get_thread_num();
     const long begin = n * thread / threads, end = n * (thread + 1) / threads;
     // The sphere being summed, from its gravity and external loads, kept in registers while
-    // its pairs (consecutive) come, stored when the next sphere's first pair does.
+    // its pairs (consecutive) come, stored when the next sphere's first pair does. (The arrays
+    // through local pointers: a store to touching_, a char, could change any member.)
+    const Pair* pairs = pairs_.data();
+    SecondLoad* loads = loads_.data();
+    unsigned char* touching = touching_.data();
     long sphere = begin;
     Vec3 force{}, torque{};
-    const auto start = [&](long i) { start_loads(i, force, torque); };
-    const auto finish = [&](long i) { store_loads(i, force, torque); };
-    if (begin < end) start(begin);
+    if (begin < end) start_loads(begin, force, torque);
     ContactBlockOutput out;
     const long last = first_start_[end];
     for (long first = first_start_[begin]; first < last; first += kContactBlock) {
@@ -517,9 +519,12 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
       linear_sphere_contacts(in, first, count, dt, out);
       for (int k = 0; k < count; ++k) {
         const long p = first + k;
-        const long i = pairs_[p].i;
-        for (; sphere < i; start(sphere)) finish(sphere++);
-        if (pairs_[p].j >= static_cast<std::uint32_t>(n)) {
+        const long i = pairs[p].i;
+        while (sphere < i) {
+          store_loads(sphere, force, torque);
+          start_loads(++sphere, force, torque);
+        }
+        if (pairs[p].j >= static_cast<std::uint32_t>(n)) {
           const auto r = pair_load(p, {spheres_.velocity[i], spheres_.angular_velocity[i]}, dt,
                                    any_suppressed);
           if (r) {
@@ -530,17 +535,17 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
         }
         // Without branches (a third of the pairs do not touch, in no predictable order): an
         // untouching pair's outputs are zeros, which add nothing.
-        touching_[p] = static_cast<unsigned char>(out.touching[k]);
+        touching[p] = static_cast<unsigned char>(out.touching[k]);
         const Vec3 f{out.fx[k], out.fy[k], out.fz[k]};
         force += f;
         torque += Vec3{out.t1x[k], out.t1y[k], out.t1z[k]};
-        loads_[p] = {-f, {out.t2x[k], out.t2y[k], out.t2z[k]}};
+        loads[p] = {-f, {out.t2x[k], out.t2y[k], out.t2z[k]}};
       }
     }
     // The last sphere with pairs, and those after it without any.
     while (sphere < end) {
-      finish(sphere);
-      if (++sphere < end) start(sphere);
+      store_loads(sphere, force, torque);
+      if (++sphere < end) start_loads(sphere, force, torque);
     }
   }
 }
@@ -555,12 +560,18 @@ void DemSystem::compute_loads(double dt) {
   }
   // Then each free sphere adds what it receives as the second body, in pair order (the same
   // sums on any thread count).
+  // The loads are read in no order the hardware foresees: each is fetched a few spheres ahead.
+  const SecondLoad* loads = loads_.data();
+  const std::uint32_t* slot_pairs = slot_pairs_.data();
+  const long slots = second_start_[n];
+  constexpr long kAhead = 16;
 #pragma omp parallel for schedule(static) if (n > 1024)
   for (long j = 0; j < n; ++j) {
     if (spheres_.fixed[j]) continue;
     Vec3 force = spheres_.force[j], torque = spheres_.torque[j];
     for (long k = second_start_[j]; k < second_start_[j + 1]; ++k) {
-      const SecondLoad& load = loads_[slot_pairs_[k]];
+      if (k + kAhead < slots) __builtin_prefetch(loads + slot_pairs[k + kAhead]);
+      const SecondLoad& load = loads[slot_pairs[k]];
       force += load.force;
       torque += load.torque;
     }
