@@ -512,6 +512,13 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
     long sphere = begin;
     Vec3 force{}, torque{};
     if (begin < end) start_loads(begin, force, torque);
+    // A sphere's sum is stored with its second-body loads added where all come from this
+    // thread's pairs (computed by then, in pair order), as compute_loads adds them: the same
+    // sums on any thread count.
+    const auto finish = [&](long i) {
+      if (!spheres_.fixed[i] && first_partner(i) >= begin) add_second_body_loads(i, force, torque);
+      store_loads(i, force, torque);
+    };
     ContactBlockOutput out;
     const long last = first_start_[end];
     for (long first = first_start_[begin]; first < last; first += kContactBlock) {
@@ -521,7 +528,7 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
         const long p = first + k;
         const long i = pairs[p].i;
         while (sphere < i) {
-          store_loads(sphere, force, torque);
+          finish(sphere);
           start_loads(++sphere, force, torque);
         }
         if (pairs[p].j >= static_cast<std::uint32_t>(n)) {
@@ -544,8 +551,14 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
     }
     // The last sphere with pairs, and those after it without any.
     while (sphere < end) {
-      store_loads(sphere, force, torque);
+      finish(sphere);
       if (++sphere < end) start_loads(sphere, force, torque);
+    }
+    // Then the second-body loads of the spheres met by another thread's spheres.
+#pragma omp barrier
+    for (long j = begin; j < end; ++j) {
+      if (spheres_.fixed[j] || first_partner(j) >= begin) continue;
+      add_second_body_loads(j, spheres_.force[j], spheres_.torque[j]);
     }
   }
 }
@@ -559,24 +572,29 @@ void DemSystem::compute_loads(double dt) {
     compute_first_body_loads(dt);
   }
   // Then each free sphere adds what it receives as the second body, in pair order (the same
-  // sums on any thread count).
-  // The loads are read in no order the hardware foresees: each is fetched a few spheres ahead.
-  const SecondLoad* loads = loads_.data();
-  const std::uint32_t* slot_pairs = slot_pairs_.data();
-  const long slots = second_start_[n];
-  constexpr long kAhead = 16;
+  // sums on any thread count). The blocks have done it.
+  if (in_blocks()) return;
 #pragma omp parallel for schedule(static) if (n > 1024)
   for (long j = 0; j < n; ++j) {
-    if (spheres_.fixed[j]) continue;
-    Vec3 force = spheres_.force[j], torque = spheres_.torque[j];
-    for (long k = second_start_[j]; k < second_start_[j + 1]; ++k) {
-      if (k + kAhead < slots) __builtin_prefetch(loads + slot_pairs[k + kAhead]);
-      const SecondLoad& load = loads[slot_pairs[k]];
-      force += load.force;
-      torque += load.torque;
-    }
-    spheres_.force[j] = force;
-    spheres_.torque[j] = torque;
+    if (!spheres_.fixed[j]) add_second_body_loads(j, spheres_.force[j], spheres_.torque[j]);
+  }
+}
+
+long DemSystem::first_partner(long j) const {
+  const long k = second_start_[j];
+  return k < second_start_[j + 1] ? static_cast<long>(pairs_[slot_pairs_[k]].i)
+                                  : std::numeric_limits<long>::max();
+}
+
+void DemSystem::add_second_body_loads(long j, Vec3& force, Vec3& torque) const {
+  // The loads are read in no order the hardware foresees: each is fetched a few slots ahead.
+  constexpr long kAhead = 16;
+  const long slots = second_start_.back();
+  for (long k = second_start_[j]; k < second_start_[j + 1]; ++k) {
+    if (k + kAhead < slots) __builtin_prefetch(&loads_[slot_pairs_[k + kAhead]]);
+    const SecondLoad& load = loads_[slot_pairs_[k]];
+    force += load.force;
+    torque += load.torque;
   }
 }
 

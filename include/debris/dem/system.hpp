@@ -125,6 +125,10 @@ class DemSystem {
   // Inlined: the pair loops keep the sums in registers.
   [[gnu::always_inline]] inline void start_loads(long i, Vec3& force, Vec3& torque) const;
   [[gnu::always_inline]] inline void store_loads(long i, const Vec3& force, const Vec3& torque);
+  // Sphere j's loads as the second body added to `force` and `torque`, in slot order; the
+  // smallest first body among those pairs (the largest long where there are none).
+  [[gnu::always_inline]] inline void add_second_body_loads(long j, Vec3& force, Vec3& torque) const;
+  long first_partner(long j) const;
   [[gnu::always_inline]] inline std::optional<ContactResult> pair_load(long p, const BodyMotion& b1,
                                                                        double dt,
                                                                        bool any_suppressed);
