@@ -138,7 +138,6 @@ void linear_sphere_contacts(const ContactBlockInput& in, long first, int count, 
   double* __restrict history_x = in.tangential_x;
   double* __restrict history_y = in.tangential_y;
   double* __restrict history_z = in.tangential_z;
-  double* __restrict history_overlap = in.overlap;
   const double k_n = in.normal_stiffness, k_t = in.tangential_stiffness, mu = in.friction;
   const double lx = in.period[0], ly = in.period[1], lz = in.period[2];
   // Always a whole block, the lanes past `count` repeating the last pair (their outputs are
@@ -231,7 +230,6 @@ void linear_sphere_contacts(const ContactBlockInput& in, long first, int count, 
       history_x[q] = touching ? hx : 0.0;
       history_y[q] = touching ? hy : 0.0;
       history_z[q] = touching ? hz : 0.0;
-      history_overlap[q] = touching ? overlap : 0.0;
     }
   }
 }

@@ -492,7 +492,6 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
   in.tangential_x = history_.tangential[0].data();
   in.tangential_y = history_.tangential[1].data();
   in.tangential_z = history_.tangential[2].data();
-  in.overlap = history_.overlap.data();
   in.normal_stiffness = base_.normal_stiffness;
   in.tangential_stiffness = base_.tangential_stiffness;
   in.friction = base_.friction;

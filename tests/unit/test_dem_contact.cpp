@@ -329,7 +329,6 @@ TEST(DemContactBlock, MatchesContactForcePairByPair) {
     in.tangential_x = updated.tangential[0].data();
     in.tangential_y = updated.tangential[1].data();
     in.tangential_z = updated.tangential[2].data();
-    in.overlap = updated.overlap.data();
     in.normal_stiffness = 2e5;
     in.tangential_stiffness = 2.0 / 7.0 * 2e5;
     in.friction = 0.5;
@@ -382,7 +381,7 @@ TEST(DemContactBlock, MatchesContactForcePairByPair) {
           ASSERT_NEAR(t2[a], r.torque_2[a], 1e-12 * t_scale) << p << " axis " << a;
           ASSERT_NEAR(ht[a], h.tangential[a], 1e-12 * h_scale) << p << " axis " << a;
         }
-        EXPECT_NEAR(updated.overlap[p], h.overlap, 1e-15) << p;
+        EXPECT_EQ(updated.overlap[p], history[p].overlap) << p;  // not kept (Hertz only)
       }
     }
     // Every regime was met.

@@ -26,14 +26,15 @@ void pack_contact_spheres(const SphereSet& s, std::vector<ContactSphere>& record
 
 // What every pair of the block reads: the spheres' records, the pairs (i, j interleaved; j >=
 // spheres: a wall, left untouching), each pair's dampings G_n and G_t (DemSystem's pair
-// constants), and the stiffnesses and friction of the linear model. The tangential springs
-// and overlaps of the pairs' histories (ContactHistories' arrays) are read and updated in
-// place: those of the sphere pairs; a wall pair's are left to the caller.
+// constants), and the stiffnesses and friction of the linear model. The tangential springs of
+// the pairs' histories (ContactHistories' arrays) are read and updated in place: those of the
+// sphere pairs; a wall pair's are left to the caller. The overlaps of the histories are not
+// kept: only the Hertz-Mindlin model reads them.
 struct ContactBlockInput {
   const ContactSphere* spheres_state;
   const std::uint32_t* pairs;  // read as one 64-bit word per pair
   const double *normal_damping, *tangential_damping;
-  double *tangential_x, *tangential_y, *tangential_z, *overlap;
+  double *tangential_x, *tangential_y, *tangential_z;
   std::uint32_t spheres;
   double normal_stiffness, tangential_stiffness, friction;
   // Periods of the periodic axes (0 along closed ones): the minimum image.
