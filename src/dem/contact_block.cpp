@@ -150,38 +150,35 @@ void linear_sphere_contacts(const ContactBlockInput& in, long first, int count, 
     const bool lane = k <= last;
     const long q = first + k;  // the pair, in the lanes that read and store its own values
     const bool sphere_pair = b.sphere_pair[k] != 0;
-    // The minimum image (DemSystem::separation), then x_1 - x_2 with x_2 the image next to
-    // sphere i, as sphere_pair and sphere_sphere compute it.
+    // x_1 - x_2 with x_2 the image next to sphere i (DemSystem::separation)
     const auto image = [](double d, double period) {
       return period > 0 && d > 0.5 * period    ? d - period
              : period > 0 && d < -0.5 * period ? d + period
                                                : d;
     };
     const double xi = b.position_1[0][k], yi = b.position_1[1][k], zi = b.position_1[2][k];
-    const double sx = image(xi - b.position_2[0][k], lx), sy = image(yi - b.position_2[1][k], ly),
-                 sz = image(zi - b.position_2[2][k], lz);
-    const double dx = xi - (xi - sx), dy = yi - (yi - sy), dz = zi - (zi - sz);
+    const double dx = image(xi - b.position_2[0][k], lx), dy = image(yi - b.position_2[1][k], ly),
+                 dz = image(zi - b.position_2[2][k], lz);
     const double r1 = b.position_1[3][k], r2 = b.position_2[3][k], reach = r1 + r2;
     const double distance2 = dx * dx + dy * dy + dz * dz;
     const bool touching = sphere_pair && distance2 < reach * reach && distance2 > 0;
-    // n = x_12 / |x_12|, delta = R_1 + R_2 - |x_12|, arms to the middle of the overlap
+    // n = x_12 / |x_12|, delta = R_1 + R_2 - |x_12|, arms r_1c = s_1 n and r_2c = s_2 n to the
+    // middle of the overlap
     const double distance = std::sqrt(touching ? distance2 : 1.0);
     const double inverse = 1.0 / distance;
     const double nx = inverse * dx, ny = inverse * dy, nz = inverse * dz;
     const double overlap = r1 + r2 - distance;
     const double s1 = -(r1 - 0.5 * overlap), s2 = r2 - 0.5 * overlap;
-    const double a1x = s1 * nx, a1y = s1 * ny, a1z = s1 * nz;
-    const double a2x = s2 * nx, a2y = s2 * ny, a2z = s2 * nz;
     const double g_n = lane ? normal_damping[q] : 0.0, g_t = lane ? tangential_damping[q] : 0.0;
-    // v_rel = (v_1 + w_1 x r_1c) - (v_2 + w_2 x r_2c)
+    // v_rel = (v_1 + w_1 x r_1c) - (v_2 + w_2 x r_2c), w x r_c = s (w x n)
     const double w1x = b.spin_1[0][k], w1y = b.spin_1[1][k], w1z = b.spin_1[2][k];
     const double w2x = b.spin_2[0][k], w2y = b.spin_2[1][k], w2z = b.spin_2[2][k];
-    const double rvx = (b.velocity_1[0][k] + (w1y * a1z - w1z * a1y)) -
-                       (b.velocity_2[0][k] + (w2y * a2z - w2z * a2y));
-    const double rvy = (b.velocity_1[1][k] + (w1z * a1x - w1x * a1z)) -
-                       (b.velocity_2[1][k] + (w2z * a2x - w2x * a2z));
-    const double rvz = (b.velocity_1[2][k] + (w1x * a1y - w1y * a1x)) -
-                       (b.velocity_2[2][k] + (w2x * a2y - w2y * a2x));
+    const double rvx = (b.velocity_1[0][k] + s1 * (w1y * nz - w1z * ny)) -
+                       (b.velocity_2[0][k] + s2 * (w2y * nz - w2z * ny));
+    const double rvy = (b.velocity_1[1][k] + s1 * (w1z * nx - w1x * nz)) -
+                       (b.velocity_2[1][k] + s2 * (w2z * nx - w2x * nz));
+    const double rvz = (b.velocity_1[2][k] + s1 * (w1x * ny - w1y * nx)) -
+                       (b.velocity_2[2][k] + s2 * (w2x * ny - w2y * nx));
     const double v_n = rvx * nx + rvy * ny + rvz * nz;
     const double vtx = rvx - v_n * nx, vty = rvy - v_n * ny, vtz = rvz - v_n * nz;
     // F_n = max(0, K_n delta - G_n v_n) (section 9.2)
@@ -214,18 +211,19 @@ void linear_sphere_contacts(const ContactBlockInput& in, long first, int count, 
     const double cut = over ? limit / std::sqrt(over ? ft2 : 1.0) : 1.0;
     const double ftx = over ? cut * ftx0 : ftx0, fty = over ? cut * fty0 : fty0,
                  ftz = over ? cut * ftz0 : ftz0;
-    // F = F_n n + F_t; T_1 = r_1c x F, T_2 = r_2c x (-F)
+    // F = F_n n + F_t; T_1 = r_1c x F = s_1 (n x F), T_2 = r_2c x (-F) = -s_2 (n x F)
     const double fx = f_n * nx + ftx, fy = f_n * ny + fty, fz = f_n * nz + ftz;
+    const double cx = ny * fz - nz * fy, cy = nz * fx - nx * fz, cz = nx * fy - ny * fx;
     out.touching[k] = touching;
     out.fx[k] = touching ? fx : 0.0;
     out.fy[k] = touching ? fy : 0.0;
     out.fz[k] = touching ? fz : 0.0;
-    out.t1x[k] = touching ? a1y * fz - a1z * fy : 0.0;
-    out.t1y[k] = touching ? a1z * fx - a1x * fz : 0.0;
-    out.t1z[k] = touching ? a1x * fy - a1y * fx : 0.0;
-    out.t2x[k] = touching ? a2y * -fz - a2z * -fy : 0.0;
-    out.t2y[k] = touching ? a2z * -fx - a2x * -fz : 0.0;
-    out.t2z[k] = touching ? a2x * -fy - a2y * -fx : 0.0;
+    out.t1x[k] = touching ? s1 * cx : 0.0;
+    out.t1y[k] = touching ? s1 * cy : 0.0;
+    out.t1z[k] = touching ? s1 * cz : 0.0;
+    out.t2x[k] = touching ? -s2 * cx : 0.0;
+    out.t2y[k] = touching ? -s2 * cy : 0.0;
+    out.t2z[k] = touching ? -s2 * cz : 0.0;
     if (lane && sphere_pair) {
       history_x[q] = touching ? hx : 0.0;
       history_y[q] = touching ? hy : 0.0;

@@ -1,9 +1,9 @@
 #pragma once
 // The linear sphere-sphere contact of contact_model.hpp without rolling resistance, for a
 // block of candidate pairs at once, one pair per SIMD lane (physics/sph-dem.md section 9.2).
-// The same arithmetic as sphere_sphere and contact_force, written branch-free so that the
-// compiler vectorises it; DemSystem uses it for the sphere pairs of linear systems without
-// rolling resistance, and contact_force for everything else.
+// The formulas of sphere_sphere and contact_force (the same to round-off), written branch-free
+// so that the compiler vectorises them; DemSystem uses it for the sphere pairs of linear
+// systems without rolling resistance, and contact_force for everything else.
 #include <cstdint>
 #include <vector>
 
