@@ -47,7 +47,8 @@ struct BlockSpheres {
 constexpr __mmask8 kAll = 0xFF;
 
 template <int n, double (ContactSphere::*record)[4]>
-void transpose(const ContactSphere* const spheres[8], double (*columns)[kContactBlock], int k) {
+[[gnu::always_inline]] inline void transpose(const ContactSphere* const spheres[8],
+                                             double (*columns)[kContactBlock], int k) {
   __m512d z[4];
   for (int r = 0; r < 4; ++r) {
     z[r] =
