@@ -351,7 +351,19 @@ void DemSystem::index_pairs() {
     const std::uint32_t j = pairs_[p].j;
     slot_pairs_[j < n ? fill[j]++ : wall_slot++] = static_cast<std::uint32_t>(p);
   }
-  if (in_blocks()) {  // the pairs' dampings, as constants() gives them
+  if (in_blocks()) {
+    // Per sphere, the end of its slots from pairs of earlier chunks (slots in pair order: those
+    // come first).
+    const long chunk = chunk_size(static_cast<long>(n));
+    second_across_end_.resize(n);
+    for (std::size_t j = 0; j < n; ++j) {
+      long s = second_start_[j];
+      while (s < second_start_[j + 1] &&
+             static_cast<long>(pairs_[slot_pairs_[s]].i) / chunk < static_cast<long>(j) / chunk)
+        ++s;
+      second_across_end_[j] = s;
+    }
+    // the pairs' dampings, as constants() gives them
     pair_normal_damping_.resize(pairs_.size());
     pair_tangential_damping_.resize(pairs_.size());
     for (std::size_t p = 0; p < pairs_.size(); ++p) {
@@ -411,10 +423,11 @@ void DemSystem::start_loads(long i, Vec3& force, Vec3& torque) const {
   }
 }
 
-// Sphere i's summed loads as its first-body share; a fixed sphere keeps none.
+// Sphere i's summed loads as its first-body share (a fixed sphere's too: the integration
+// leaves it in place, and contact_forces reads them).
 void DemSystem::store_loads(long i, const Vec3& force, const Vec3& torque) {
-  spheres_.force[i] = spheres_.fixed[i] ? Vec3{} : force;
-  spheres_.torque[i] = spheres_.fixed[i] ? Vec3{} : torque;
+  spheres_.force[i] = force;
+  spheres_.torque[i] = torque;
 }
 
 // Pair p's contact through contact_force, sphere i = pairs_[p].i moving as b1: its history and
@@ -475,8 +488,14 @@ void DemSystem::compute_first_body_loads(double dt) {
 }
 
 // The same loads for a linear model without rolling resistance: the sphere pairs through
-// linear_sphere_contacts, a block of pairs per call, and the wall pairs through pair_load,
-// summed per sphere in pair order as compute_first_body_loads sums them.
+// linear_sphere_contacts, a block of pairs per call, and the wall pairs through pair_load. The
+// spheres are cut into chunks of a size that depends on their number only (chunk_size). Within
+// a chunk each pair's loads go straight to both spheres, in pair order, as LAMMPS' half
+// neighbour lists add them; a pair whose second sphere lies in a later chunk stores that
+// sphere's share, which it adds after the pairs of every chunk are done, in slot order (pair
+// order). So each sphere sums its start loads, its chunk's pairs and then the earlier chunks'
+// pairs in the same order on any thread count; and the second bodies' loads, 48 bytes a pair,
+// are written and read back only for the pairs across chunks.
 void DemSystem::compute_first_body_loads_in_blocks(double dt) {
   const long n = static_cast<long>(spheres_.size());
   if (n == 0) return;
@@ -497,26 +516,35 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
   in.friction = base_.friction;
   for (int a = 0; a < 3; ++a)
     in.period[a] = config_.periodic[a] ? config_.box_upper[a] - config_.box_lower[a] : 0.0;
+  const long chunk = chunk_size(n), chunks = (n + chunk - 1) / chunk;
 #pragma omp parallel if (n > 1024)
   {
-    // This thread's spheres: its share of the integration's static loops.
+    // This thread's chunks, and their spheres.
     const int threads = omp_get_num_threads(), thread = omp_get_thread_num();
-    const long begin = n * thread / threads, end = n * (thread + 1) / threads;
-    // The sphere being summed, from its gravity and external loads, kept in registers while
-    // its pairs (consecutive) come, stored when the next sphere's first pair does. (The arrays
-    // through local pointers: a store to touching_, a char, could change any member.)
+    const long begin = std::min(n, chunks * thread / threads * chunk);
+    const long end = std::min(n, chunks * (thread + 1) / threads * chunk);
+    // The arrays through local pointers: a store to touching_, a char, could change any member.
     const Pair* pairs = pairs_.data();
     SecondLoad* loads = loads_.data();
     unsigned char* touching = touching_.data();
+    Vec3* sphere_force = spheres_.force.data();
+    Vec3* sphere_torque = spheres_.torque.data();
+    for (long i = begin; i < end; ++i) start_loads(i, sphere_force[i], sphere_torque[i]);
+    // The sphere being summed, kept in registers while its pairs (consecutive) come, from what
+    // the earlier spheres of its chunk gave it; stored when the next sphere's first pair does.
     long sphere = begin;
     Vec3 force{}, torque{};
-    if (begin < end) start_loads(begin, force, torque);
-    // A sphere's sum is stored with its second-body loads added where all come from this
-    // thread's pairs (computed by then, in pair order), as compute_loads adds them: the same
-    // sums on any thread count.
-    const auto finish = [&](long i) {
-      if (!spheres_.fixed[i] && first_partner(i) >= begin) add_second_body_loads(i, force, torque);
-      store_loads(i, force, torque);
+    if (begin < end) {
+      force = sphere_force[begin];
+      torque = sphere_torque[begin];
+    }
+    const auto next_sphere = [&] {
+      sphere_force[sphere] = force;
+      sphere_torque[sphere] = torque;
+      if (++sphere < end) {
+        force = sphere_force[sphere];
+        torque = sphere_torque[sphere];
+      }
     };
     ContactBlockOutput out;
     const long last = first_start_[end];
@@ -525,12 +553,9 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
       linear_sphere_contacts(in, first, count, dt, out);
       for (int k = 0; k < count; ++k) {
         const long p = first + k;
-        const long i = pairs[p].i;
-        while (sphere < i) {
-          finish(sphere);
-          start_loads(++sphere, force, torque);
-        }
-        if (pairs[p].j >= static_cast<std::uint32_t>(n)) {
+        const long i = pairs[p].i, j = pairs[p].j;
+        while (sphere < i) next_sphere();
+        if (j >= n) {
           const auto r = pair_load(p, {spheres_.velocity[i], spheres_.angular_velocity[i]}, dt,
                                    any_suppressed);
           if (r) {
@@ -539,25 +564,29 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
           }
           continue;
         }
-        // Without branches (a third of the pairs do not touch, in no predictable order): an
-        // untouching pair's outputs are zeros, which add nothing.
+        // Without branches on touching (a third of the pairs do not touch, in no predictable
+        // order): an untouching pair's outputs are zeros, which add nothing.
         touching[p] = static_cast<unsigned char>(out.touching[k]);
-        const Vec3 f{out.fx[k], out.fy[k], out.fz[k]};
+        const Vec3 f{out.fx[k], out.fy[k], out.fz[k]}, t2{out.t2x[k], out.t2y[k], out.t2z[k]};
         force += f;
         torque += Vec3{out.t1x[k], out.t1y[k], out.t1z[k]};
-        loads[p] = {-f, {out.t2x[k], out.t2y[k], out.t2z[k]}};
+        if (j < (i / chunk + 1) * chunk) {
+          sphere_force[j] -= f;
+          sphere_torque[j] += t2;
+        } else {
+          loads[p] = {-f, t2};
+        }
       }
     }
-    // The last sphere with pairs, and those after it without any.
-    while (sphere < end) {
-      finish(sphere);
-      if (++sphere < end) start_loads(sphere, force, torque);
-    }
-    // Then the second-body loads of the spheres met by another thread's spheres.
+    while (sphere < end) next_sphere();
+      // Then what the spheres receive from the pairs of earlier chunks.
 #pragma omp barrier
     for (long j = begin; j < end; ++j) {
-      if (spheres_.fixed[j] || first_partner(j) >= begin) continue;
-      add_second_body_loads(j, spheres_.force[j], spheres_.torque[j]);
+      for (long s = second_start_[j]; s < second_across_end_[j]; ++s) {
+        const SecondLoad& load = loads[slot_pairs_[s]];
+        sphere_force[j] += load.force;
+        sphere_torque[j] += load.torque;
+      }
     }
   }
 }
@@ -570,19 +599,11 @@ void DemSystem::compute_loads(double dt) {
   } else {
     compute_first_body_loads(dt);
   }
-  // Then each free sphere adds what it receives as the second body, in pair order (the same
-  // sums on any thread count). The blocks have done it.
+  // Then each sphere adds what it receives as the second body, in pair order (the same sums
+  // on any thread count). The blocks have done it.
   if (in_blocks()) return;
 #pragma omp parallel for schedule(static) if (n > 1024)
-  for (long j = 0; j < n; ++j) {
-    if (!spheres_.fixed[j]) add_second_body_loads(j, spheres_.force[j], spheres_.torque[j]);
-  }
-}
-
-long DemSystem::first_partner(long j) const {
-  const long k = second_start_[j];
-  return k < second_start_[j + 1] ? static_cast<long>(pairs_[slot_pairs_[k]].i)
-                                  : std::numeric_limits<long>::max();
+  for (long j = 0; j < n; ++j) add_second_body_loads(j, spheres_.force[j], spheres_.torque[j]);
 }
 
 void DemSystem::add_second_body_loads(long j, Vec3& force, Vec3& torque) const {
@@ -719,9 +740,9 @@ std::vector<Vec3> DemSystem::contact_forces() const {
   const std::size_t n = spheres_.size();
   std::vector<Vec3> f(n, Vec3{});
   for (std::size_t i = 0; i < n; ++i) {
-    for (long p = first_start_[i]; p < first_start_[i + 1]; ++p) f[i] -= loads_[p].force;
-    for (long k = second_start_[i]; k < second_start_[i + 1]; ++k)
-      f[i] += loads_[slot_pairs_[k]].force;
+    Vec3 force, torque;
+    start_loads(static_cast<long>(i), force, torque);
+    f[i] = spheres_.force[i] - force;  // the loads less gravity and the external loads
   }
   return f;
 }

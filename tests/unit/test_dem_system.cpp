@@ -153,8 +153,11 @@ TEST(DemSystem, PeriodicImagesCollideAndThreadsGiveTheSameBits) {
   EXPECT_GT(d.spheres().velocity[0][0], 0.4);  // bounced back, e = 0.9 (capped: ~0.9)
   EXPECT_LT(d.spheres().velocity[1][0], -0.4);
 
-  // A dense periodic layer of 2000 spheres on a floor, 1 and 2 threads: bitwise equal, with
-  // rolling resistance (contact_force) and without (the contact blocks).
+  // A periodic stack of 9000 spheres on a floor, each pressed on the one below by 0.5% of its
+  // radius at the start and jittered sideways by up to 1.5%, some of the lowest fixed, on 1, 2
+  // and 3 threads: bitwise equal, with rolling resistance (contact_force) and without (the
+  // contact blocks, whose 3 chunks of spheres (DemSystem::chunk_size) the threads share out
+  // differently).
   const auto run = [](int threads, double rolling) {
     omp_set_num_threads(threads);
     DemConfig p;
@@ -162,27 +165,47 @@ TEST(DemSystem, PeriodicImagesCollideAndThreadsGiveTheSameBits) {
     p.rolling_ratio = rolling;
     p.periodic = {true, true, false};
     p.box_lower = {0, 0, 0};
-    p.box_upper = {1.0, 1.0, 2.0};
+    p.box_upper = {1.2, 1.2, 2.0};
     SphereSet layer;
-    for (int k = 0; k < 5; ++k) {
-      for (int j = 0; j < 20; ++j) {
-        for (int i = 0; i < 20; ++i) {
-          layer.add({0.025 + 0.05 * i + 0.003 * std::sin(i + 3.0 * j + 7.0 * k), 0.025 + 0.05 * j,
-                     0.03 + 0.06 * k},
-                    0.02, kDensity);
+    for (int k = 0; k < 10; ++k) {
+      for (int j = 0; j < 30; ++j) {
+        for (int i = 0; i < 30; ++i) {
+          layer.add({0.02 + 0.04 * i + 3e-4 * std::sin(i + 3.0 * j + 7.0 * k), 0.02 + 0.04 * j,
+                     0.02 + 0.0399 * k},
+                    0.02, kDensity, k == 0 && (i + j) % 7 == 0);
         }
       }
     }
     DemSystem sys(p, std::move(layer), {{{0, 0, 0}, {0, 0, 1}}});
-    for (int step = 0; step < 300; ++step) sys.advance(sys.stable_time_step());
+    long contacts = 0;
+    for (int step = 0; step < 100; ++step) {
+      sys.advance(sys.stable_time_step());
+      contacts += sys.contact_count();
+    }
+    EXPECT_GT(contacts / 100, 10000);  // on average over the steps: most pairs touch
+    // Every pair's loads reach both spheres (those across chunks too), fixed ones included:
+    // the contacts cancel, and the spheres' loads add up to their weight less what they press
+    // on the floor.
+    const SphereSet& s = sys.spheres();
+    Vec3 total{}, weight{};
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      total += s.force[i];
+      weight += s.mass[i] * p.gravity;
+    }
+    const Vec3 on_floor = sys.wall_forces().at(0);
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(total[a], weight[a] - on_floor[a], 1e-9 * -weight[2]);
     return sys.spheres().position;
   };
   const int threads = omp_get_max_threads();
   for (const double rolling : {0.12, 0.0}) {
-    const auto one = run(1, rolling), two = run(2, rolling);
+    const auto one = run(1, rolling), two = run(2, rolling), three = run(3, rolling);
     omp_set_num_threads(threads);
     ASSERT_EQ(one.size(), two.size());
-    for (std::size_t i = 0; i < one.size(); ++i) EXPECT_EQ(one[i], two[i]) << rolling << " " << i;
+    ASSERT_EQ(one.size(), three.size());
+    for (std::size_t i = 0; i < one.size(); ++i) {
+      ASSERT_EQ(one[i], two[i]) << rolling << " " << i;
+      ASSERT_EQ(one[i], three[i]) << rolling << " " << i;
+    }
   }
 }
 

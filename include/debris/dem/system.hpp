@@ -5,6 +5,7 @@
 // pair loads evaluated in parallel, each once, and gathered per sphere in a fixed order, so
 // results do not depend on the thread count; periodic axes by the minimum image; velocity
 // Verlet steps of 0.1 sqrt(m_min / K_n) (linear) or t_c / 40 (Hertz).
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -93,8 +94,9 @@ class DemSystem {
   double kinetic_energy() const;
   double potential_energy() const;
   double elastic_energy() const;
-  // From the loads of the last step: the contact force on each sphere (its pairs only), and
-  // the force the spheres exert on each wall.
+  // From the loads of the last step: the contact force on each sphere (its pairs only: its
+  // summed force less gravity and the external force), and the force the spheres exert on
+  // each wall.
   std::vector<Vec3> contact_forces() const;
   std::vector<Vec3> wall_forces() const;
   // Planes, triangles and segments (wall_forces' order).
@@ -125,10 +127,11 @@ class DemSystem {
   // Inlined: the pair loops keep the sums in registers.
   [[gnu::always_inline]] inline void start_loads(long i, Vec3& force, Vec3& torque) const;
   [[gnu::always_inline]] inline void store_loads(long i, const Vec3& force, const Vec3& torque);
-  // Sphere j's loads as the second body added to `force` and `torque`, in slot order; the
-  // smallest first body among those pairs (the largest long where there are none).
+  // Sphere j's loads as the second body added to `force` and `torque`, in slot order.
   [[gnu::always_inline]] inline void add_second_body_loads(long j, Vec3& force, Vec3& torque) const;
-  long first_partner(long j) const;
+  // The spheres' chunks of compute_first_body_loads_in_blocks, from their number only: at least
+  // 4096 spheres, and at most 64 chunks.
+  static long chunk_size(long spheres) { return std::max<long>(4096, (spheres + 63) / 64); }
   [[gnu::always_inline]] inline std::optional<ContactResult> pair_load(long p, const BodyMotion& b1,
                                                                        double dt,
                                                                        bool any_suppressed);
@@ -158,9 +161,10 @@ class DemSystem {
   ContactHistories history_;
   std::vector<unsigned char> touching_;
   // What the second body of each pair (sphere j or the wall) receives: -F and T_2, per pair,
-  // stored in pair order as the pairs are computed (the first body sums its share then). The
-  // slots list the pairs of each sphere as the second body side by side (sphere order, then
-  // pair order), then the wall pairs: each sphere reads its own there.
+  // stored in pair order as the pairs are computed (the first body sums its share then); the
+  // contact blocks store only the wall pairs' and those across chunks of spheres. The slots
+  // list the pairs of each sphere as the second body side by side (sphere order, then pair
+  // order), then the wall pairs: each sphere reads its own there.
   struct SecondLoad {
     Vec3 force{}, torque{};
   };
@@ -180,6 +184,8 @@ class DemSystem {
   // Per sphere i: its pairs as the first body, pairs_[first_start_[i] .. first_start_[i + 1]),
   // and the slots of those where it is the second, [second_start_[i], second_start_[i + 1]).
   std::vector<long> first_start_, second_start_;
+  // For the contact blocks: per sphere j, its slots from pairs in earlier chunks end here.
+  std::vector<long> second_across_end_;
   void index_pairs();
 };
 
