@@ -532,7 +532,7 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
     for (long i = begin; i < end; ++i) start_loads(i, sphere_force[i], sphere_torque[i]);
     // The sphere being summed, kept in registers while its pairs (consecutive) come, from what
     // the earlier spheres of its chunk gave it; stored when the next sphere's first pair does.
-    long sphere = begin;
+    long sphere = begin, chunk_end = begin + chunk;  // and the end of its chunk
     Vec3 force{}, torque{};
     if (begin < end) {
       force = sphere_force[begin];
@@ -545,6 +545,7 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
         force = sphere_force[sphere];
         torque = sphere_torque[sphere];
       }
+      if (sphere == chunk_end) chunk_end += chunk;
     };
     ContactBlockOutput out;
     const long last = first_start_[end];
@@ -570,7 +571,7 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
         const Vec3 f{out.fx[k], out.fy[k], out.fz[k]}, t2{out.t2x[k], out.t2y[k], out.t2z[k]};
         force += f;
         torque += Vec3{out.t1x[k], out.t1y[k], out.t1z[k]};
-        if (j < (i / chunk + 1) * chunk) {
+        if (j < chunk_end) {
           sphere_force[j] -= f;
           sphere_torque[j] += t2;
         } else {
