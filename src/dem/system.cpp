@@ -580,8 +580,8 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
       }
     }
     while (sphere < end) next_sphere();
-      // Then what the spheres receive from the pairs of earlier chunks.
 #pragma omp barrier
+    // Then what the spheres receive from the pairs of earlier chunks.
     for (long j = begin; j < end; ++j) {
       for (long s = second_start_[j]; s < second_across_end_[j]; ++s) {
         const SecondLoad& load = loads[slot_pairs_[s]];
