@@ -22,7 +22,7 @@ struct FluidForceParameters {
   double fluid_reach = 0;  // search radius among fluid: 2h + drift since the last sort
   // The fluid's bounding box at this evaluation (bounds_of); the default, all of space, lets
   // the markers' passes skip no group.
-  Bounds fluid_bounds{{-1e300, -1e300, -1e300}, {1e300, 1e300, 1e300}};
+  Bounds fluid_bounds = Bounds::all();
   double sound_speed = 0;  // c_0 (density diffusion)
   double delta = 0;        // density diffusion coefficient; 0 or DensityDiffusion::none: off
   double hydrostatic_density = 0;  // rho_0 / c_0^2 for Fourtakas et al. (2019), 0 for Molteni

@@ -15,8 +15,10 @@ namespace debris::sph {
 // An axis-aligned box [lo, hi] holding a set of points.
 struct Bounds {
   std::array<double, 3> lo{}, hi{};
-  // The box of no point (lo > hi), which extending by a point makes that point's.
+  // The box of no point (lo > hi), which extending by a point makes that point's; the box of
+  // all of space.
   static Bounds none() { return {{1e300, 1e300, 1e300}, {-1e300, -1e300, -1e300}}; }
+  static Bounds all() { return {{-1e300, -1e300, -1e300}, {1e300, 1e300, 1e300}}; }
 };
 
 struct GridGeometry {
