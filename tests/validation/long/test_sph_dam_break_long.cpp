@@ -79,7 +79,9 @@ const FrontData kMartinMoyceLarge{
     "Martin & Moyce 1952, a = 2.25 in", {0.832, 1.219, 1.997, 2.547}, {1.217, 1.474, 2.292, 2.995}};
 
 // Column L = 0.146 m wide and 2L high against the x_min wall of a tank 4L long, Adami walls,
-// slab 9 dx thick periodic in y, c_0 = 20 sqrt(2 g L), hydrostatic start, defaults otherwise.
+// slab 9 dx thick periodic in y, c_0 = 20 sqrt(2 g L), alpha_Pi = 0.05 (the free-surface
+// flows' value of section 4.3; the default 0.01 leads Koshizuka & Oka by 12.4% at T = 2.719 at
+// L/dx = 20), hydrostatic start, defaults otherwise.
 // The front must be within 10 % of each data set at each of its points. It is also recorded
 // every 0.02 in T, so that each point's difference can be read as a lag too: the T at which
 // the computed front reached the measured Z, against the measured T (a delayed release in the
@@ -92,6 +94,7 @@ TEST(SphDamBreakLong, FrontFollowsTheExperiments) {
   c.spacing = dx;
   c.fluid.sound_speed = 20 * std::sqrt(kG * 2 * column);
   c.fluid.viscosity = 1e-3;
+  c.numerics.alpha = 0.05;  // section 4.3: alpha_Pi up to 0.05 for violent free-surface flows
   c.domain = {{0, 0, 0}, {4 * column, slab, 3 * column}};
   c.periodic = {false, true, false};
   const TaitEquation eos(c.fluid.reference_density, c.fluid.sound_speed);
