@@ -20,6 +20,10 @@ endfunction()
 
 file(GLOB UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 debris_test(unit_tests SOURCES ${UNIT_TESTS} LABELS unit)
+# The neighbour search's tests built as the particle code is (DEBRIS_HOT_FLAGS): the selection
+# and packing inline in pair_buffer.hpp are then the SIMD paths the solver runs.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/unit/test_sph_neighbour_grid.cpp
+                            PROPERTIES COMPILE_OPTIONS "${DEBRIS_HOT_FLAGS}")
 
 file(GLOB VALIDATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/validation/*.cpp)
 debris_test(validation_tests SOURCES ${VALIDATION_TESTS} LABELS validation)

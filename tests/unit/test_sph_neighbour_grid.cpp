@@ -670,3 +670,48 @@ TEST(SphNeighbourGrid, BodyMarkersPackedForAGroupAreExactlyThoseInReach) {
     EXPECT_LT(groups_with_markers, g.cell_count() * 9 / 10);
   }
 }
+
+// The selection from packed candidates against the plain test r^2 < support^2 and j != skip,
+// in packing order, for every count from 0 to 40 (each remainder of the 8-wide blocks) and
+// with the skipped index in the blocks and in the last, partial one.
+TEST(SphNeighbourGrid, SelectKeepsExactlyTheCandidatesWithinTheSupportInOrder) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.5 * kSupport, 1.5 * kSupport);
+  const double support2 = kSupport * kSupport;
+  long hits_seen = 0, skipped = 0;
+  for (int count = 0; count <= 40; ++count) {
+    CellCandidates c;
+    c.reserve(static_cast<std::size_t>(count));
+    for (int k = 0; k < count; ++k) {
+      c.j[k] = static_cast<std::uint32_t>(100 + 3 * k);
+      c.x[k] = u(rng);
+      c.y[k] = u(rng);
+      c.z[k] = u(rng);
+    }
+    c.count = count;
+    // Skip the candidate at each position in turn, moved within the support, or none.
+    for (int at = 0; at <= count; ++at) {
+      const double xi = 0.2 * u(rng), yi = 0.2 * u(rng), zi = 0.2 * u(rng);
+      const std::uint32_t skip = at < count ? c.j[at] : ~std::uint32_t{0};
+      if (at < count) {
+        c.x[at] = xi + 0.3 * kSupport;
+        c.y[at] = yi;
+        c.z[at] = zi;
+      }
+      c.select(xi, yi, zi, support2, skip);
+      std::vector<std::uint32_t> expected;
+      for (int k = 0; k < count; ++k) {
+        const double dx = xi - c.x[k], dy = yi - c.y[k], dz = zi - c.z[k];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 < support2 && c.j[k] != skip) expected.push_back(static_cast<std::uint32_t>(k));
+        skipped += r2 < support2 && c.j[k] == skip;
+      }
+      ASSERT_EQ(std::vector<std::uint32_t>(c.hit.begin(), c.hit.begin() + c.hits), expected)
+          << count << " candidates, skipping position " << at;
+      hits_seen += c.hits;
+    }
+  }
+  // Not vacuous: hits, and a skipped candidate within the support at every position.
+  EXPECT_GT(hits_seen, 1000);
+  EXPECT_EQ(skipped, 40 * 41 / 2);
+}

@@ -98,6 +98,18 @@ struct CellCandidates {
           _mm256_maskz_compress_epi32(mask, _mm256_add_epi32(_mm256_set1_epi32(k), lanes)));
       m += __builtin_popcount(static_cast<unsigned>(mask));
     }
+    if (k < n) {  // the last ones, under a mask of those left
+      const __mmask8 left = static_cast<__mmask8>((1u << (n - k)) - 1);
+      const __mmask8 near =
+          _mm512_mask_cmp_pd_mask(left, _mm512_maskz_loadu_pd(left, rr + k), limit, _CMP_LT_OQ);
+      const __m256i j8 = _mm256_maskz_loadu_epi32(left, cj + k);
+      const __mmask8 mask = near & ~_mm256_cmpeq_epi32_mask(j8, self);
+      _mm256_storeu_si256(
+          reinterpret_cast<__m256i*>(h + m),
+          _mm256_maskz_compress_epi32(mask, _mm256_add_epi32(_mm256_set1_epi32(k), lanes)));
+      m += __builtin_popcount(static_cast<unsigned>(mask));
+      k = n;
+    }
 #elif defined(__AVX2__)
     // Four candidates at a time: the hit mask picks their compacted offsets from a table and
     // all four indices are stored, the count advancing by the hits (stream compaction).
