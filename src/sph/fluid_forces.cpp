@@ -3,6 +3,8 @@
 // inner loops carry no per-pair branch on them.
 #include "debris/sph/fluid_forces.hpp"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -35,12 +37,23 @@ struct PairTerms {
 // Sum of t[0..n) in a fixed order (8 interleaved partial sums, then added in turn), the same
 // for any thread count; the interleaving lets the loop vectorise.
 inline double fixed_order_sum(const double* __restrict t, int n) {
-  double lane[8] = {};
+  alignas(64) double lane[8] = {};
   int k = 0;
+#if defined(__AVX512F__)
+  // The lanes in one register, the last partial 8 added under a mask: the lanes past n add
+  // +0, which leaves them as they are (a lane that starts at +0 is never -0).
+  __m512d sum = _mm512_setzero_pd();
+  for (; k + 8 <= n; k += 8) sum = _mm512_add_pd(sum, _mm512_loadu_pd(t + k));
+  if (k < n)
+    sum = _mm512_add_pd(sum,
+                        _mm512_maskz_loadu_pd(static_cast<__mmask8>((1u << (n - k)) - 1), t + k));
+  _mm512_store_pd(lane, sum);
+#else
   for (; k + 8 <= n; k += 8) {
     for (int l = 0; l < 8; ++l) lane[l] += t[k + l];
   }
   for (int l = 0; k + l < n; ++l) lane[l] += t[k + l];
+#endif
   return ((lane[0] + lane[1]) + (lane[2] + lane[3])) + ((lane[4] + lane[5]) + (lane[6] + lane[7]));
 }
 
