@@ -582,13 +582,8 @@ void DemSystem::compute_first_body_loads_in_blocks(double dt) {
     while (sphere < end) next_sphere();
 #pragma omp barrier
     // Then what the spheres receive from the pairs of earlier chunks.
-    for (long j = begin; j < end; ++j) {
-      for (long s = second_start_[j]; s < second_across_end_[j]; ++s) {
-        const SecondLoad& load = loads[slot_pairs_[s]];
-        sphere_force[j] += load.force;
-        sphere_torque[j] += load.torque;
-      }
-    }
+    for (long j = begin; j < end; ++j)
+      add_second_body_loads(j, second_across_end_[j], sphere_force[j], sphere_torque[j]);
   }
 }
 
@@ -604,14 +599,15 @@ void DemSystem::compute_loads(double dt) {
   // on any thread count). The blocks have done it.
   if (in_blocks()) return;
 #pragma omp parallel for schedule(static) if (n > 1024)
-  for (long j = 0; j < n; ++j) add_second_body_loads(j, spheres_.force[j], spheres_.torque[j]);
+  for (long j = 0; j < n; ++j)
+    add_second_body_loads(j, second_start_[j + 1], spheres_.force[j], spheres_.torque[j]);
 }
 
-void DemSystem::add_second_body_loads(long j, Vec3& force, Vec3& torque) const {
+void DemSystem::add_second_body_loads(long j, long end, Vec3& force, Vec3& torque) const {
   // The loads are read in no order the hardware foresees: each is fetched a few slots ahead.
   constexpr long kAhead = 16;
   const long slots = second_start_.back();
-  for (long k = second_start_[j]; k < second_start_[j + 1]; ++k) {
+  for (long k = second_start_[j]; k < end; ++k) {
     if (k + kAhead < slots) __builtin_prefetch(&loads_[slot_pairs_[k + kAhead]]);
     const SecondLoad& load = loads_[slot_pairs_[k]];
     force += load.force;

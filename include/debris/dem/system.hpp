@@ -127,8 +127,10 @@ class DemSystem {
   // Inlined: the pair loops keep the sums in registers.
   [[gnu::always_inline]] inline void start_loads(long i, Vec3& force, Vec3& torque) const;
   [[gnu::always_inline]] inline void store_loads(long i, const Vec3& force, const Vec3& torque);
-  // Sphere j's loads as the second body added to `force` and `torque`, in slot order.
-  [[gnu::always_inline]] inline void add_second_body_loads(long j, Vec3& force, Vec3& torque) const;
+  // Sphere j's loads as the second body, from its slots up to `end` (second_start_[j + 1]:
+  // all), added to `force` and `torque` in slot order.
+  [[gnu::always_inline]] inline void add_second_body_loads(long j, long end, Vec3& force,
+                                                           Vec3& torque) const;
   // The spheres' chunks of compute_first_body_loads_in_blocks, from their number only: at least
   // 4096 spheres, and at most 64 chunks.
   static long chunk_size(long spheres) { return std::max<long>(4096, (spheres + 63) / 64); }
