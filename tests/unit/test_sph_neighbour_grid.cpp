@@ -671,6 +671,49 @@ TEST(SphNeighbourGrid, BodyMarkersPackedForAGroupAreExactlyThoseInReach) {
   }
 }
 
+// pack_within keeps, in pack's order, exactly pack's candidates within the reach of the box
+// (the markers' groups: small boxes, many cells around them), with their periodic shifts.
+TEST(SphNeighbourGrid, PackWithinKeepsPacksCandidatesInReachOfTheBoxInOrder) {
+  const double reach = 1.2 * kSupport;
+  for (const Axes periodic : {Axes{false, false, false}, Axes{true, true, true}}) {
+    const GridGeometry g = half_support_grid(periodic, reach);
+    const Sorted s = sort(g, random_points(3000, kLower, kUpper, 17));
+    const Points boxes = random_points(60, kLower, kUpper, 19);
+    CellCandidates all, within;
+    long dropped = 0, kept = 0;
+    for (std::size_t b = 0; b < boxes.size(); ++b) {
+      // Boxes from a point to half a support wide, some at the faces of the domain.
+      const double w = 0.05 * kSupport * static_cast<double>(b % 11);
+      const Vec3 lo{boxes.x[b], boxes.y[b], b % 7 == 0 ? kLower[2] : boxes.z[b]};
+      const Vec3 hi{lo[0] + w, lo[1] + 0.5 * w, std::min(lo[2] + w, kUpper[2])};
+      all.pack(g, s.ranges, s.points.x.data(), s.points.y.data(), s.points.z.data(), lo, hi, reach);
+      within.pack_within(g, s.ranges, s.points.x.data(), s.points.y.data(), s.points.z.data(), lo,
+                         hi, reach);
+      std::vector<std::array<double, 4>> expected, got;
+      for (int n = 0; n < all.count; ++n) {
+        const Vec3 q{all.x[n], all.y[n], all.z[n]};
+        double d2 = 0;
+        for (int a = 0; a < 3; ++a) {
+          const double gap = std::max({lo[a] - q[a], q[a] - hi[a], 0.0});
+          d2 += gap * gap;
+        }
+        if (d2 < reach * reach) {
+          expected.push_back({static_cast<double>(all.j[n]), q[0], q[1], q[2]});
+        } else {
+          ++dropped;
+        }
+      }
+      for (int n = 0; n < within.count; ++n)
+        got.push_back({static_cast<double>(within.j[n]), within.x[n], within.y[n], within.z[n]});
+      ASSERT_EQ(got, expected) << "box " << b;
+      kept += static_cast<long>(got.size());
+    }
+    // Not vacuous: the cells around a box hold many points beyond its reach.
+    EXPECT_GT(kept, 0);
+    EXPECT_GT(dropped, kept / 5);
+  }
+}
+
 // The selection from packed candidates against the plain test r^2 < support^2 and j != skip,
 // in packing order, for every count from 0 to 40 (each remainder of the 8-wide blocks) and
 // with the skipped index in the blocks and in the last, partial one.

@@ -107,22 +107,38 @@ void for_each_body_image_near(const GridGeometry& fluid, const BodyGrids& m, std
 }
 
 // Calls visit(begin, end) for the runs of markers of one body grid `g` (its ranges `r`) in
-// the cells that the box [lo, hi] widened by `reach` covers, one run per row of cells (y, z).
+// the cells within `reach` of the box [lo, hi], one run per row of cells (y, z): the rows the
+// box widened by `reach` covers, each narrowed along x to what its distance across leaves of
+// the reach. The grid's edge cells reach to infinity (they hold what rounding clamps into them).
 template <typename Visit>
 void for_each_body_run(const GridGeometry& g, const CellRanges& r, const std::array<double, 3>& lo,
                        const std::array<double, 3>& hi, double reach, Visit&& visit) {
-  std::array<int, 3> k0{}, k1{};
-  for (int a = 0; a < 3; ++a) {
-    k0[a] =
-        std::max(0, static_cast<int>(std::floor((lo[a] - reach - g.lower[a]) / g.cell_size[a])));
-    k1[a] = std::min(g.cells[a] - 1,
-                     static_cast<int>(std::floor((hi[a] + reach - g.lower[a]) / g.cell_size[a])));
-    if (k0[a] > k1[a]) return;
-  }
-  for (int kz = k0[2]; kz <= k1[2]; ++kz) {
-    for (int ky = k0[1]; ky <= k1[1]; ++ky) {
+  const auto first_cell = [&](int a, double at) {
+    return std::max(0, static_cast<int>(std::floor((at - g.lower[a]) / g.cell_size[a])));
+  };
+  const auto last_cell = [&](int a, double at) {
+    return std::min(g.cells[a] - 1,
+                    static_cast<int>(std::floor((at - g.lower[a]) / g.cell_size[a])));
+  };
+  // The distance from the box to cell k along axis a.
+  const auto gap = [&](int a, int k) {
+    const double s = k == 0 ? -1e300 : g.lower[a] + k * g.cell_size[a];
+    const double t = k == g.cells[a] - 1 ? 1e300 : g.lower[a] + (k + 1) * g.cell_size[a];
+    return hi[a] < s ? s - hi[a] : lo[a] > t ? lo[a] - t : 0.0;
+  };
+  const double reach2 = reach * reach;
+  const int z0 = first_cell(2, lo[2] - reach), z1 = last_cell(2, hi[2] + reach);
+  const int y0 = first_cell(1, lo[1] - reach), y1 = last_cell(1, hi[1] + reach);
+  for (int kz = z0; kz <= z1; ++kz) {
+    const double dz = gap(2, kz);
+    for (int ky = y0; ky <= y1; ++ky) {
+      const double dy = gap(1, ky), rest = reach2 - dy * dy - dz * dz;
+      if (rest < 0) continue;
+      const double across = std::sqrt(rest);
+      const int x0 = first_cell(0, lo[0] - across), x1 = last_cell(0, hi[0] + across);
+      if (x0 > x1) continue;
       const std::size_t row = (static_cast<std::size_t>(kz) * g.cells[1] + ky) * g.cells[0];
-      const std::uint32_t begin = r.start[row + k0[0]], end = r.start[row + k1[0] + 1];
+      const std::uint32_t begin = r.start[row + x0], end = r.start[row + x1 + 1];
       if (begin < end) visit(begin, end);
     }
   }

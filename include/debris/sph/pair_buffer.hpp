@@ -48,6 +48,23 @@ struct CellCandidates {
         });
   }
 
+  // The same, keeping only the particles within `reach` of the box itself (each tested by its
+  // distance to the box): fewer candidates where the box is smaller than the cells around it
+  // and many points select from them (a group of markers). The same points in the same order
+  // as pack's that lie within the reach.
+  void pack_within(const GridGeometry& grid, const CellRanges& ranges, const double* px,
+                   const double* py, const double* pz, const std::array<double, 3>& lo,
+                   const std::array<double, 3>& hi, double reach) {
+    count = 0;
+    for_each_candidate_run_box(
+        grid, ranges, lo, hi, reach,
+        [&](std::uint32_t b, std::uint32_t e, double sx, double sy, double sz) {
+          reserve(static_cast<std::size_t>(count) + (e - b) + 8);
+          append_within(b, e, px, py, pz, {sx, sy, sz}, {lo[0] - sx, lo[1] - sy, lo[2] - sz},
+                        {hi[0] - sx, hi[1] - sy, hi[2] - sz}, reach * reach);
+        });
+  }
+
   // Packs the body markers of `m` (and their periodic images) within `reach` of the box
   // [lo, hi] of a fluid group starting at the fluid's grid cell `first`: those of the bodies'
   // grid cells near the box, each tested by its distance to the box.
@@ -63,7 +80,8 @@ struct CellCandidates {
           reserve(static_cast<std::size_t>(count) + (start.back() - start.front()) + 8);
           for_each_body_run(m.grid[body], m.cells[body], body_lo, body_hi, reach,
                             [&](std::uint32_t b, std::uint32_t e) {
-                              append_within(b, e, m, s, body_lo, body_hi, reach * reach);
+                              append_within(b, e, m.x.data(), m.y.data(), m.z.data(), s, body_lo,
+                                            body_hi, reach * reach);
                             });
         });
   }
@@ -136,14 +154,16 @@ struct CellCandidates {
   }
 
  private:
-  // Appends the markers b .. e-1 of `m` within sqrt(reach2) of the box [lo, hi], shifted by
-  // `shift` (room reserved by the caller: 8 past the last marker appended).
-  void append_within(std::uint32_t b, std::uint32_t e, const BodyGrids& m,
-                     const std::array<double, 3>& shift, const std::array<double, 3>& lo,
-                     const std::array<double, 3>& hi, double reach2) {
-    const double* __restrict mx = m.x.data();
-    const double* __restrict my = m.y.data();
-    const double* __restrict mz = m.z.data();
+  // Appends the points b .. e-1 of the set at (px, py, pz) within sqrt(reach2) of the box
+  // [lo, hi] (in the points' frame), shifted by `shift` (room reserved by the caller: 8 past the
+  // last point appended).
+  void append_within(std::uint32_t b, std::uint32_t e, const double* px, const double* py,
+                     const double* pz, const std::array<double, 3>& shift,
+                     const std::array<double, 3>& lo, const std::array<double, 3>& hi,
+                     double reach2) {
+    const double* __restrict mx = px;
+    const double* __restrict my = py;
+    const double* __restrict mz = pz;
     std::uint32_t k = b;
 #if defined(__AVX512F__) && defined(__AVX512VL__)
     // Eight at a time: the mask of those in reach compresses them to the end of the arrays.
@@ -163,10 +183,10 @@ struct CellCandidates {
     // Eight at a time, the last ones under a mask of the points left.
     for (; k < e; k += 8) {
       const __mmask8 left = e - k >= 8 ? 0xFF : static_cast<__mmask8>((1u << (e - k)) - 1);
-      const __m512d px = _mm512_maskz_loadu_pd(left, mx + k),
-                    py = _mm512_maskz_loadu_pd(left, my + k),
-                    pz = _mm512_maskz_loadu_pd(left, mz + k);
-      const __m512d gx = gap(px, lo_x, hi_x), gy = gap(py, lo_y, hi_y), gz = gap(pz, lo_z, hi_z);
+      const __m512d qx = _mm512_maskz_loadu_pd(left, mx + k),
+                    qy = _mm512_maskz_loadu_pd(left, my + k),
+                    qz = _mm512_maskz_loadu_pd(left, mz + k);
+      const __m512d gx = gap(qx, lo_x, hi_x), gy = gap(qy, lo_y, hi_y), gz = gap(qz, lo_z, hi_z);
       const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(gx, gx), _mm512_mul_pd(gy, gy)),
                                        _mm512_mul_pd(gz, gz));
       const __mmask8 in = _mm512_mask_cmp_pd_mask(left, d2, limit, _CMP_LT_OQ);
@@ -175,21 +195,21 @@ struct CellCandidates {
       _mm256_storeu_si256(reinterpret_cast<__m256i*>(j.data() + count),
                           _mm256_maskz_compress_epi32(
                               in, _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(k)), lanes)));
-      _mm512_storeu_pd(x.data() + count, _mm512_maskz_compress_pd(in, _mm512_add_pd(px, s_x)));
-      _mm512_storeu_pd(y.data() + count, _mm512_maskz_compress_pd(in, _mm512_add_pd(py, s_y)));
-      _mm512_storeu_pd(z.data() + count, _mm512_maskz_compress_pd(in, _mm512_add_pd(pz, s_z)));
+      _mm512_storeu_pd(x.data() + count, _mm512_maskz_compress_pd(in, _mm512_add_pd(qx, s_x)));
+      _mm512_storeu_pd(y.data() + count, _mm512_maskz_compress_pd(in, _mm512_add_pd(qy, s_y)));
+      _mm512_storeu_pd(z.data() + count, _mm512_maskz_compress_pd(in, _mm512_add_pd(qz, s_z)));
       count += __builtin_popcount(static_cast<unsigned>(in));
     }
 #endif
     for (; k < e; ++k) {
-      const double px = mx[k], py = my[k], pz = mz[k];
-      const double gx = std::max({lo[0] - px, px - hi[0], 0.0});
-      const double gy = std::max({lo[1] - py, py - hi[1], 0.0});
-      const double gz = std::max({lo[2] - pz, pz - hi[2], 0.0});
+      const double qx = mx[k], qy = my[k], qz = mz[k];
+      const double gx = std::max({lo[0] - qx, qx - hi[0], 0.0});
+      const double gy = std::max({lo[1] - qy, qy - hi[1], 0.0});
+      const double gz = std::max({lo[2] - qz, qz - hi[2], 0.0});
       j[count] = k;
-      x[count] = px + shift[0];
-      y[count] = py + shift[1];
-      z[count] = pz + shift[2];
+      x[count] = qx + shift[0];
+      y[count] = qy + shift[1];
+      z[count] = qz + shift[2];
       count += (gx * gx + gy * gy) + gz * gz < reach2;
     }
   }
@@ -351,7 +371,7 @@ void for_each_marker_with_fluid(const GridGeometry& grid, const CellRanges& flui
       if (beyond_reach(lo, hi)) {
         c.count = 0;
       } else {
-        c.pack(grid, fluid_cells, f.x.data(), f.y.data(), f.z.data(), lo, hi, reach);
+        c.pack_within(grid, fluid_cells, f.x.data(), f.y.data(), f.z.data(), lo, hi, reach);
       }
       for (long k = b; k < e; ++k) visit(k, c);
     }
