@@ -10,10 +10,12 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <memory>
+#include <vector>
 
 #include "debris/sph/geometry.hpp"
 #include "debris/sph/solver.hpp"
@@ -118,26 +120,38 @@ void BM_StepBoulders(benchmark::State& state) {
 
 // The boulders' cost measured side by side: each iteration steps the solver without boulders
 // and the one with them, timing each, so that both see the same machine state (a VM's speed
-// drifts by tens of percent between runs). overhead = sum(with) / sum(without) - 1.
+// drifts by tens of percent between runs), the two in turn first so that a drift within an
+// iteration cancels over two. overhead = sum(with) / sum(without) - 1; overhead_median, the
+// median over the iterations of with / without - 1, is robust to the other tenants' spikes.
 void BM_BoulderOverhead(benchmark::State& state) {
   omp_set_num_threads(static_cast<int>(state.range(1)));
   ParticleSolver& plain = solver(state.range(0), false);
   ParticleSolver& with = solver(state.range(0), true);
   using Clock = std::chrono::steady_clock;
-  double without_s = 0, with_s = 0;
-  for (auto _ : state) {
+  const auto timed_step = [](ParticleSolver& s) {
     const auto t0 = Clock::now();
-    plain.advance(plain.stable_time_step());
-    const auto t1 = Clock::now();
-    with.advance(with.stable_time_step());
-    const auto t2 = Clock::now();
-    without_s += std::chrono::duration<double>(t1 - t0).count();
-    with_s += std::chrono::duration<double>(t2 - t1).count();
+    s.advance(s.stable_time_step());
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  double without_s = 0, with_s = 0;
+  std::vector<double> ratios;
+  for (auto _ : state) {
+    const bool plain_first = ratios.size() % 2 == 0;
+    const double a = timed_step(plain_first ? plain : with);
+    const double b = timed_step(plain_first ? with : plain);
+    const double t_without = plain_first ? a : b, t_with = plain_first ? b : a;
+    without_s += t_without;
+    with_s += t_with;
+    ratios.push_back(t_with / t_without);
   }
+  std::sort(ratios.begin(), ratios.end());
+  const std::size_t m = ratios.size();
+  const double median = m % 2 ? ratios[m / 2] : 0.5 * (ratios[m / 2 - 1] + ratios[m / 2]);
   const double n = static_cast<double>(state.iterations());
   state.counters["step_s_without"] = without_s / n;
   state.counters["step_s_with"] = with_s / n;
   state.counters["overhead"] = with_s / without_s - 1;
+  state.counters["overhead_median"] = median - 1;
   state.counters["threads"] = static_cast<double>(state.range(1));
   state.counters["boulder_markers"] = static_cast<double>(with.boulder_markers().size());
 }
@@ -159,7 +173,7 @@ BENCHMARK(BM_StepBoulders)->Apply(dam_break_sizes);
 BENCHMARK(BM_BoulderOverhead)
     ->Args({1000, 1})
     ->Args({1000, 2})
-    ->Iterations(6)
+    ->Iterations(10)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_MAIN();
