@@ -3,12 +3,14 @@
 // inner loops carry no per-pair branch on them.
 #include "debris/sph/fluid_forces.hpp"
 
-#include <immintrin.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <vector>
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 #include "debris/sph/fluid_terms.hpp"
 #include "debris/sph/kernels.hpp"

@@ -154,16 +154,13 @@ struct CellCandidates {
   }
 
  private:
-  // Appends the points b .. e-1 of the set at (px, py, pz) within sqrt(reach2) of the box
+  // Appends the points b .. e-1 of the set at (mx, my, mz) within sqrt(reach2) of the box
   // [lo, hi] (in the points' frame), shifted by `shift` (room reserved by the caller: 8 past the
   // last point appended).
-  void append_within(std::uint32_t b, std::uint32_t e, const double* px, const double* py,
-                     const double* pz, const std::array<double, 3>& shift,
-                     const std::array<double, 3>& lo, const std::array<double, 3>& hi,
-                     double reach2) {
-    const double* __restrict mx = px;
-    const double* __restrict my = py;
-    const double* __restrict mz = pz;
+  void append_within(std::uint32_t b, std::uint32_t e, const double* __restrict mx,
+                     const double* __restrict my, const double* __restrict mz,
+                     const std::array<double, 3>& shift, const std::array<double, 3>& lo,
+                     const std::array<double, 3>& hi, double reach2) {
     std::uint32_t k = b;
 #if defined(__AVX512F__) && defined(__AVX512VL__)
     // Eight at a time: the mask of those in reach compresses them to the end of the arrays.
