@@ -66,7 +66,7 @@ void BoulderMarkers::place(const sph::GridGeometry& grid, const std::vector<Body
     z[k] = p[2];
   }
   source_ =
-      grids_.sort(grid, body_, x, y, z, poses.size(), support, static_cast<int>(sph::kGroupCells));
+      grids_.sort(grid, body_, x, y, z, poses.size(), support, static_cast<int>(sph::kBodySpanCells));
   placed_.resize(static_cast<std::size_t>(n));
   arm_.resize(static_cast<std::size_t>(n));
   acceleration_x_.resize(n);

@@ -53,10 +53,13 @@ std::vector<std::uint32_t> BodyGrids::sort(const GridGeometry& fluid,
   for (std::size_t b = 0; b < bodies; ++b) {
     for (int a = 0; a < 3; ++a) ball[b][a] = 0.5 * (bounds[b].lo[a] + bounds[b].hi[a]);
   }
+  // The largest squared distance from each ball's centre, then its root.
   for (std::size_t k = 0; k < n; ++k) {
     std::array<double, 4>& c = ball[body[k]];
-    c[3] = std::max(c[3], std::hypot(px[k] - c[0], py[k] - c[1], pz[k] - c[2]));
+    const double dx = px[k] - c[0], dy = py[k] - c[1], dz = pz[k] - c[2];
+    c[3] = std::max(c[3], dx * dx + dy * dy + dz * dz);
   }
+  for (std::array<double, 4>& c : ball) c[3] = std::sqrt(c[3]);
   grid.resize(bodies);
   cells.resize(bodies);
   for (std::size_t b = 0; b < bodies; ++b) {
@@ -66,7 +69,9 @@ std::vector<std::uint32_t> BodyGrids::sort(const GridGeometry& fluid,
   }
   // Counting sort by (body, cell of its grid), stable.
   std::vector<std::uint32_t> key(n);
-  for (std::size_t k = 0; k < n; ++k) {
+  const long markers = static_cast<long>(n);
+#pragma omp parallel for schedule(static)
+  for (long k = 0; k < markers; ++k) {
     const GridGeometry& g = grid[body[k]];
     std::array<long, 3> i{};
     const double p[3] = {px[k], py[k], pz[k]};
@@ -75,8 +80,8 @@ std::vector<std::uint32_t> BodyGrids::sort(const GridGeometry& fluid,
                         static_cast<long>(g.cells[a] - 1));
     }
     key[k] = static_cast<std::uint32_t>((i[2] * g.cells[1] + i[1]) * g.cells[0] + i[0]);
-    ++cells[body[k]].start[key[k] + 1];
   }
+  for (std::size_t k = 0; k < n; ++k) ++cells[body[k]].start[key[k] + 1];
   for (std::size_t b = 0; b < bodies; ++b) {
     std::vector<std::uint32_t>& start = cells[b].start;
     start[0] = first[b];
@@ -98,7 +103,8 @@ std::vector<std::uint32_t> BodyGrids::sort(const GridGeometry& fluid,
   x.resize(n);
   y.resize(n);
   z.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
+#pragma omp parallel for schedule(static)
+  for (long k = 0; k < markers; ++k) {
     x[k] = px[order[k]];
     y[k] = py[order[k]];
     z[k] = pz[order[k]];
@@ -157,17 +163,28 @@ std::vector<std::uint32_t> BodyGrids::sort(const GridGeometry& fluid,
       }
     }
   }
-  std::sort(listed.begin(), listed.end());
-  listed.erase(std::unique(listed.begin(), listed.end()), listed.end());
+  // Counting sort by coarse cell, stable: each cell's bodies in ascending order, as listed; the
+  // repeats (two images of a body near one cell) are then adjacent, and dropped.
   const std::size_t coarse = static_cast<std::size_t>(coarse_cells[0]) * coarse_cells[1] *
                              static_cast<std::size_t>(coarse_cells[2]);
   coarse_first.assign(coarse + 1, 0);
-  coarse_body.resize(listed.size());
-  for (std::size_t e = 0; e < listed.size(); ++e) {
-    ++coarse_first[listed[e].first + 1];
-    coarse_body[e] = listed[e].second;
-  }
+  for (const auto& [cell, b] : listed) ++coarse_first[cell + 1];
   for (std::size_t c = 0; c < coarse; ++c) coarse_first[c + 1] += coarse_first[c];
+  std::vector<std::uint32_t> slot(coarse_first.begin(), coarse_first.end() - 1);
+  coarse_body.resize(listed.size());
+  for (const auto& [cell, b] : listed) coarse_body[slot[cell]++] = b;
+  std::uint32_t kept = 0, begin = 0;
+  for (std::size_t c = 0; c < coarse; ++c) {
+    const std::uint32_t end = coarse_first[c + 1];
+    coarse_first[c] = kept;
+    for (std::uint32_t e = begin; e < end; ++e) {
+      if (kept == coarse_first[c] || coarse_body[kept - 1] != coarse_body[e])
+        coarse_body[kept++] = coarse_body[e];
+    }
+    begin = end;
+  }
+  coarse_first[coarse] = kept;
+  coarse_body.resize(kept);
   return order;
 }
 

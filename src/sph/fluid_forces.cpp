@@ -340,6 +340,7 @@ struct FluidLoop {
 #pragma omp parallel reduction(+ : pairs) reduction(min : fewest)
     {
       CellCandidates fluid, wall_markers, body_markers;
+      long body_span = -1;  // the first cell of the span whose body markers body_markers holds
       PairTerms terms;
       // One cell of the sorted set at a time: its particles share the packed candidates. Each
       // particle's sums run in packing order, whatever thread takes the cell.
@@ -359,10 +360,21 @@ struct FluidLoop {
           wall_markers.pack(grid, *walls.cells, m.x.data(), m.y.data(), m.z.data(), lo, hi,
                             support);
         }
-        body_markers.count = 0;
-        if (!bodies.empty())
-          body_markers.pack(grid, *bodies.grids, static_cast<std::uint32_t>(first), lo, hi,
-                            support);
+        if (!bodies.empty()) {
+          // The span of kBodySpanCells cells holding the group: its particles (contiguous in
+          // the sorted set) share the body markers within the support of their box, packed once
+          // whatever thread meets the span first, so the same for any thread count.
+          const long span = first - (first - row * nx) % kBodySpanCells;
+          if (span != body_span) {
+            const long span_last = std::min(span + kBodySpanCells, (row + 1) * nx);
+            std::array<double, 3> span_lo, span_hi;
+            bounding_box(f.x.data(), f.y.data(), f.z.data(), fluid_cells.start[span],
+                         fluid_cells.start[span_last], span_lo, span_hi);
+            body_markers.pack(grid, *bodies.grids, static_cast<std::uint32_t>(span), span_lo,
+                              span_hi, support);
+            body_span = span;
+          }
+        }
         for (long i = b; i < e; ++i) {
           Accumulator acc = fluid_pairs(i, fluid, terms, inv_rho.data(), p_rho2.data());
           if (!walls.empty()) marker_pairs(i, wall_markers, *walls.markers, terms, acc);

@@ -529,13 +529,15 @@ TEST(SphNeighbourGrid, SolverFindsPairsAcrossAPeriodicFaceBetweenSorts) {
 // any particle they may hold: particles lie in the group's cells, or up to the drift allowed
 // between sorts outside them. Checked against every marker by distance, on a closed grid and on
 // one periodic in x and y, with markers in a slab, in a blob, and outside a closed face.
-// The box that the particles of the pair loop's group starting at cell c may span: its cells
-// (kGroupCells along x, fewer at the row's end), widened by the drift allowed since the sort.
+// The box that the particles of the pair loop's group (or span) of `cells` cells starting at
+// cell c may span: its cells (fewer at the row's end), widened by the drift allowed since the
+// sort.
 std::pair<std::array<double, 3>, std::array<double, 3>> group_box(const GridGeometry& g, long c,
-                                                                  double drift) {
+                                                                  double drift,
+                                                                  long cells = kGroupCells) {
   const long ix = c % g.cells[0], iy = c / g.cells[0] % g.cells[1],
              iz = c / g.cells[0] / g.cells[1];
-  const long last = std::min<long>(ix + kGroupCells, g.cells[0]);
+  const long last = std::min<long>(ix + cells, g.cells[0]);
   return {
       {g.lower[0] + ix * g.cell_size[0] - drift, g.lower[1] + iy * g.cell_size[1] - drift,
        g.lower[2] + iz * g.cell_size[2] - drift},
@@ -593,11 +595,12 @@ TEST(SphNeighbourGrid, GroupsFarFromTheMarkersHaveNoMarkerInReach) {
   }
 }
 
-// The body markers a fluid group packs (physics/sph-dem.md section 10.2) are exactly the
-// markers and periodic images within the support of the group's box, for every group of the
-// grid: bodies inside the box, across a periodic face, across a periodic edge, partly below a
-// closed face (markers clamped into its edge cells), and small ones scattered. Markers are given
-// about their body's centre wrapped into the grid, bodies interleaved in the input.
+// The body markers a span of fluid cells packs (physics/sph-dem.md section 10.2) are exactly
+// the markers and periodic images within the support of the span's box, for a span starting at
+// every cell of the grid: bodies inside the box, across a periodic face, across a periodic edge,
+// partly below a closed face (markers clamped into its edge cells), and small ones scattered.
+// Markers are given about their body's centre wrapped into the grid, bodies interleaved in the
+// input.
 TEST(SphNeighbourGrid, BodyMarkersPackedForAGroupAreExactlyThoseInReach) {
   // The largest skin the solver accepts: its groups' particles drift up to a cell.
   constexpr double kSkin = 1.0;
@@ -629,7 +632,7 @@ TEST(SphNeighbourGrid, BodyMarkersPackedForAGroupAreExactlyThoseInReach) {
     }
     BodyGrids grids;
     const std::vector<std::uint32_t> order =
-        grids.sort(g, body, px, py, pz, centres.size(), kSupport, static_cast<int>(kGroupCells));
+        grids.sort(g, body, px, py, pz, centres.size(), kSupport, static_cast<int>(kBodySpanCells));
     // By body, stable within a cell of the body's grid.
     for (std::size_t k = 1; k < order.size(); ++k) {
       ASSERT_LE(body[order[k - 1]], body[order[k]]);
@@ -639,7 +642,7 @@ TEST(SphNeighbourGrid, BodyMarkersPackedForAGroupAreExactlyThoseInReach) {
     CellCandidates c;
     long groups_with_markers = 0;
     for (long cell = 0; cell < g.cell_count(); ++cell) {
-      const auto [lo, hi] = group_box(g, cell, drift);
+      const auto [lo, hi] = group_box(g, cell, drift, kBodySpanCells);
       c.pack(g, grids, static_cast<std::uint32_t>(cell), lo, hi, kSupport);
       std::vector<Candidate> packed, expected;
       for (int n = 0; n < c.count; ++n)
@@ -662,12 +665,12 @@ TEST(SphNeighbourGrid, BodyMarkersPackedForAGroupAreExactlyThoseInReach) {
       }
       std::sort(packed.begin(), packed.end());
       std::sort(expected.begin(), expected.end());
-      ASSERT_EQ(packed, expected) << "group at cell " << cell;
+      ASSERT_EQ(packed, expected) << "span at cell " << cell;
       groups_with_markers += !expected.empty();
     }
-    // Not vacuous: many groups meet markers, many do not.
+    // Not vacuous: many spans meet markers, and some (over a hundred) do not.
     EXPECT_GT(groups_with_markers, g.cell_count() / 20);
-    EXPECT_LT(groups_with_markers, g.cell_count() * 9 / 10);
+    EXPECT_GT(g.cell_count() - groups_with_markers, g.cell_count() / 50);
   }
 }
 

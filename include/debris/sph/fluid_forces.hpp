@@ -44,7 +44,7 @@ struct MarkerCells {
 };
 
 // The markers of the moving bodies (section 10.2), in their bodies' grids, indexed for searches
-// within the support from groups of kGroupCells fluid cells. Null or empty: none.
+// within the support from spans of kBodySpanCells fluid cells. Null or empty: none.
 struct BodyMarkers {
   const MarkerSet* markers = nullptr;
   const BodyGrids* grids = nullptr;
@@ -65,6 +65,10 @@ PairCount fluid_forces(const GridGeometry& grid, ParticleSet& fluid, const CellR
 // The pair loop takes the fluid cells in groups of this many along x; a group shares its
 // packed candidates.
 inline constexpr long kGroupCells = 3;
+// The body markers are packed once per span of this many cells along x (whole groups) and
+// shared by the span's groups: fewer searches of the bodies' grids, for a few more candidates
+// per particle.
+inline constexpr long kBodySpanCells = 3 * kGroupCells;
 
 // extrapolate_to_markers (walls.hpp) over the markers of moving bodies, searching within
 // p.fluid_reach, with gravity p.gravity and the markers' rigid accelerations, and over the same
