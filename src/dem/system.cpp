@@ -37,6 +37,19 @@ DemSystem::DemSystem(const DemConfig& config, SphereSet spheres, Walls walls)
   if (!(config_.friction >= 0)) invalid("friction must be >= 0");
   if (!(config_.normal_damping_rate >= 0) || !(config_.tangential_damping_rate >= 0))
     invalid("damping rates must be >= 0");
+  // Each wall's own mu, where it has one, in wall_forces' order.
+  const auto own_friction = [&](const std::optional<double>& mu, const std::string& wall) {
+    if (mu && !(*mu >= 0 && std::isfinite(*mu)))
+      invalid(wall + ": friction must be finite and >= 0, got " + std::to_string(*mu));
+    wall_friction_.push_back(mu);
+    any_wall_friction_ = any_wall_friction_ || mu.has_value();
+  };
+  for (std::size_t k = 0; k < walls_.planes.size(); ++k)
+    own_friction(walls_.planes[k].friction, "plane wall " + std::to_string(k));
+  for (std::size_t k = 0; k < walls_.triangles.size(); ++k)
+    own_friction(walls_.triangles[k].friction, "triangle wall " + std::to_string(k));
+  for (std::size_t k = 0; k < walls_.segments.size(); ++k)
+    own_friction(walls_.segments[k].friction, "segment wall " + std::to_string(k));
   for (PlaneWall& w : walls_.planes) {
     const double n = norm(w.normal);
     if (!(n > 0)) invalid("a plane wall needs a non-zero normal");
@@ -152,6 +165,9 @@ inline PairConstants DemSystem::constants(std::uint32_t i, std::uint32_t j) cons
   PairConstants c = base_;
   c.effective_mass = m_e;
   c.effective_radius = r_e;
+  // mu = max(mu_1, mu_2) or the wall's mu (section 9.2)
+  if (wall && wall_friction_[j - spheres_.size()])
+    c.friction = *wall_friction_[j - spheres_.size()];
   if (c.model == NormalModel::linear) {
     // G_n = 2 |ln e| sqrt(K_n m_e) / sqrt(pi^2 + ln^2 e), or m_e gamma_n (section 9.2)
     c.normal_damping = config_.normal_damping_rate > 0

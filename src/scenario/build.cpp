@@ -191,6 +191,8 @@ std::unique_ptr<runtime::Simulation> build_particles(const v1::ParticlesModel& m
   dem::Walls dem_walls;
   for (int w = 0; w < m.walls_size(); ++w) {
     const auto& wall = m.walls(w);
+    const std::optional<double> wall_friction =
+        wall.has_boulder_friction() ? std::optional<double>(wall.boulder_friction()) : std::nullopt;
     switch (wall.shape_case()) {
       case v1::Wall::kBox: {
         sph::BoxFaces faces;
@@ -206,6 +208,7 @@ std::unique_ptr<runtime::Simulation> build_particles(const v1::ParticlesModel& m
           if (!faces[face]) continue;
           const int a = face / 2;
           dem::PlaneWall plane;
+          plane.friction = wall_friction;
           plane.point = face % 2 == 0 ? box.lower : box.upper;
           plane.normal = {0, 0, 0};
           plane.normal[a] = face % 2 == 0 ? 1.0 : -1.0;  // into the tank
@@ -220,7 +223,8 @@ std::unique_ptr<runtime::Simulation> build_particles(const v1::ParticlesModel& m
           sph::add_plane_wall(markers, vec3(wall.plane().point()), vec3(wall.plane().normal()),
                               clip, dx, layers);
         }
-        dem_walls.planes.push_back({vec3(wall.plane().point()), vec3(wall.plane().normal())});
+        dem_walls.planes.push_back(
+            {vec3(wall.plane().point()), vec3(wall.plane().normal()), wall_friction});
         plane_owner.push_back(static_cast<std::uint16_t>(w));
         break;
       case v1::Wall::kTerrain: {
@@ -242,9 +246,10 @@ std::unique_ptr<runtime::Simulation> build_particles(const v1::ParticlesModel& m
         }
         // The boulders' bed: the same surface as triangles of about 2 dx, halo dx (9.1).
         if (m.boulders_size() + m.boulder_sets_size() > 0) {
-          const auto triangles =
+          auto triangles =
               dem::terrain_triangles(*surface, t.x_min(), t.x_max(), t.y_min(), t.y_max(), 2 * dx,
                                      dx, static_cast<std::uint32_t>(w));
+          for (dem::TriangleWall& triangle : triangles) triangle.friction = wall_friction;
           dem_walls.triangles.insert(dem_walls.triangles.end(), triangles.begin(), triangles.end());
           triangle_owner.resize(dem_walls.triangles.size(), static_cast<std::uint16_t>(w));
         }

@@ -618,6 +618,8 @@ void check_particles(Checker& c, const v1::ParticlesModel& m) {
         c.fail(f, "one of box, plane or terrain is required");
         break;
     }
+    if (wall.has_boulder_friction())
+      c.non_negative(f + ".boulder_friction", wall.boulder_friction());
   }
 
   check_boulders(c, m, config, dx_ok && h_ok, domain_ok);

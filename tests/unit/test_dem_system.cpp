@@ -6,6 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 #include "debris/dem/bodies.hpp"
@@ -296,6 +299,52 @@ TEST(DemSystem, SphereRollsDownATriangulatedInclineAsDownAPlane) {
   const double travelled = norm(on_plane - kRadius * normal);
   EXPECT_GT(travelled, 0.1);  // it went down the slope (x decreasing: the incline falls to -x)
   EXPECT_LT(norm(on_mesh - on_plane), 1e-3 * travelled);
+}
+
+// A wall's own mu (section 9.2: "or the wall's mu"). A sphere launched sliding without spin
+// slows at mu g until it rolls, at t = 2 v_0 / (7 mu g). In a system of mu = 0.4, on a plane
+// and on a triangulated floor of mu = 0.1, it still slides at t = 0.1 s (rolling at 0.29 s):
+// v = v_0 - 0.1 g t, with and without rolling resistance (which acts on the spin only while
+// the sphere slides). On a plane without a mu of its own it rolls from 0.073 s at (5/7) v_0.
+TEST(DemSystem, AWallWithItsOwnFrictionSlowsASlidingSphereByIt) {
+  const double g = 9.81, v0 = 1.0, duration = 0.1, k_n = 1e5;
+  const double m = kDensity * 4.0 / 3.0 * M_PI * std::pow(kRadius, 3);
+  const auto slide = [&](const Walls& walls, double rolling_ratio) {
+    SphereSet s;
+    s.add({0.1, 0.2, kRadius - m * g / k_n}, kRadius, kDensity);  // resting overlap
+    s.velocity[0] = {v0, 0, 0};
+    DemConfig c;
+    c.normal_stiffness = k_n;
+    c.restitution = 0.2;
+    c.friction = 0.4;
+    c.rolling_ratio = rolling_ratio;
+    c.gravity = {0, 0, -g};
+    DemSystem d(c, std::move(s), walls);
+    while (d.time() < duration) d.advance(d.stable_time_step());
+    return d.spheres().velocity[0][0];  // at t = 0.1 s to a step (3.7e-4 s)
+  };
+  Walls plane(std::vector<PlaneWall>{{{0, 0, 0}, {0, 0, 1}, 0.1}});
+  Walls mesh = flat_mesh(0.01);
+  for (TriangleWall& t : mesh.triangles) t.friction = 0.1;
+  const double sliding = v0 - 0.1 * g * duration;
+  for (const double rolling : {0.0, 0.12}) {
+    EXPECT_NEAR(slide(plane, rolling), sliding, 2e-3 * v0) << "plane, rolling " << rolling;
+    EXPECT_NEAR(slide(mesh, rolling), sliding, 2e-3 * v0) << "mesh, rolling " << rolling;
+  }
+  const double on_system_mu = slide(std::vector<PlaneWall>{{{0, 0, 0}, {0, 0, 1}}}, 0.0);
+  EXPECT_NEAR(on_system_mu, 5.0 / 7.0 * v0, 1e-2 * v0);
+  // A wall's mu out of range is refused, naming the wall.
+  for (const double bad : {-0.1, std::numeric_limits<double>::quiet_NaN()}) {
+    Walls w = mesh;
+    w.triangles[3].friction = bad;
+    try {
+      DemSystem d(DemConfig{}, SphereSet{}, w);
+      ADD_FAILURE() << "accepted friction " << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("triangle wall 3: friction"), std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 // The terrain as DEM triangles: on a 30 degree inclined plane, every bed point lies exactly

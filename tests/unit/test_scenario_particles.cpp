@@ -438,6 +438,32 @@ TEST(ScenarioParticles, TerrainWallIsTheBouldersBed) {
   EXPECT_TRUE(wall_1);
 }
 
+// A wall's boulder_friction is the mu of its DEM walls (section 9.2): the tank's five planes and
+// the terrain's triangles each carry their own; without one, the boulders' contacts' mu.
+TEST(ScenarioParticles, AWallsBoulderFrictionIsItsDemWallsMu) {
+  auto s = tank_with_boulders();
+  auto* p = s.mutable_particles();
+  auto* terrain = p->add_walls();
+  auto* t = terrain->mutable_terrain();
+  t->mutable_terrain()->mutable_plane()->set_slope_deg(0);
+  t->set_x_max(0.2);
+  t->set_y_max(0.2);
+  terrain->set_boulder_friction(0.7);
+  p->mutable_walls(0)->set_boulder_friction(0.25);
+  ASSERT_EQ(all_errors(s), "");
+  auto sim = scenario::build_simulation(s);
+  const dem::Walls& walls = dynamic_cast<const sph::ParticleSolver&>(*sim).boulders()->walls();
+  ASSERT_EQ(walls.planes.size(), 5u);
+  ASSERT_EQ(walls.triangles.size(), 200u);
+  for (const auto& plane : walls.planes) EXPECT_EQ(plane.friction, 0.25);
+  for (const auto& triangle : walls.triangles) EXPECT_EQ(triangle.friction, 0.7);
+  p->mutable_walls(0)->clear_boulder_friction();
+  sim = scenario::build_simulation(s);
+  for (const auto& plane :
+       dynamic_cast<const sph::ParticleSolver&>(*sim).boulders()->walls().planes)
+    EXPECT_FALSE(plane.friction.has_value());
+}
+
 TEST(ScenarioParticles, BoulderRulesNameTheirFields) {
   using Edit = std::function<void(v1::ParticlesModel&)>;
   struct Case {
@@ -469,6 +495,8 @@ TEST(ScenarioParticles, BoulderRulesNameTheirFields) {
        [](auto& p) { p.mutable_boulder_contacts()->set_restitution(0); }},
       {"particles.boulder_contacts.friction",
        [](auto& p) { p.mutable_boulder_contacts()->set_friction(-1); }},
+      {"particles.walls[0].boulder_friction",
+       [](auto& p) { p.mutable_walls(0)->set_boulder_friction(-0.2); }},
       {"particles.boulder_contacts.young_modulus",
        [](auto& p) { p.mutable_boulder_contacts()->set_model(v1::BoulderContacts::MODEL_HERTZ); }},
       {"particles.tracked_particles[1]",  // the tank holds 2000 particles

@@ -21,6 +21,8 @@ namespace debris::dem {
 // An infinite plane through `point`; `normal` (unit) points to the side the spheres are on.
 struct PlaneWall {
   Vec3 point{}, normal{0, 0, 1};
+  // The wall's mu against the spheres (section 9.2: "or the wall's mu"); unset: the system's.
+  std::optional<double> friction = std::nullopt;
 };
 
 // A triangle of a wall surface (a flume, the terrain) with a halo of thickness R_h around it
@@ -31,12 +33,14 @@ struct TriangleWall {
   Vec3 a{}, b{}, c{};
   double halo = 0;
   std::uint32_t surface = 0;
+  std::optional<double> friction = std::nullopt;  // as PlaneWall's
 };
 
 // A finite segment with a halo: a capsule of radius R_h.
 struct SegmentWall {
   Vec3 a{}, b{};
   double halo = 0;
+  std::optional<double> friction = std::nullopt;  // as PlaneWall's
 };
 
 // Every wall of a system; a pair's wall index runs through the planes, then the triangles,
@@ -74,7 +78,8 @@ struct DemConfig {
 
 class DemSystem {
  public:
-  // Throws std::invalid_argument for a stiffness, restitution, friction or box out of range.
+  // Throws std::invalid_argument for a stiffness, restitution, friction (the system's or a
+  // wall's) or box out of range.
   DemSystem(const DemConfig& config, SphereSet spheres, Walls walls);
 
   double stable_time_step() const { return dt_; }
@@ -88,6 +93,7 @@ class DemSystem {
   void hold(std::size_t i);
 
   const SphereSet& spheres() const { return spheres_; }
+  const Walls& walls() const { return walls_; }
   // a - b by the minimum image along the periodic axes, for points inside the box.
   Vec3 separation(const Vec3& a, const Vec3& b) const;
   double time() const { return time_; }
@@ -179,10 +185,14 @@ class DemSystem {
   // The contact blocks' input: the spheres' records, and each pair's G_n and G_t.
   std::vector<ContactSphere> contact_spheres_;
   std::vector<double> pair_normal_damping_, pair_tangential_damping_;
+  // Per wall (wall_forces' order): its own mu, if it has one.
+  std::vector<std::optional<double>> wall_friction_;
+  bool any_wall_friction_ = false;
   // Whether the sphere pairs go through the contact blocks: the linear model without rolling
-  // resistance.
+  // resistance, one mu for every pair.
   bool in_blocks() const {
-    return base_.model == NormalModel::linear && !(base_.rolling_stiffness > 0);
+    return base_.model == NormalModel::linear && !(base_.rolling_stiffness > 0) &&
+           !any_wall_friction_;
   }
   Vec3 wall_impulse_{};
   Vec3 wall_force_on_spheres() const;
