@@ -131,11 +131,19 @@ std::size_t add_terrain_wall(MarkerSet& markers, const terrain::Surface& surface
       const auto py0 = surface.position(x, y - e), py1 = surface.position(x, y + e);
       const std::array<double, 3> tx = {px1[0] - px0[0], px1[1] - px0[1], px1[2] - px0[2]};
       const std::array<double, 3> ty = {py1[0] - py0[0], py1[1] - py0[1], py1[2] - py0[2]};
-      auto n = normalised(cross(tx, ty));
+      const auto normal = cross(tx, ty);
+      // The point stands for the bed area J dx^2 of its cell, J = |dp/dx x dp/dy| (1 on the
+      // analytic beds, whose x and y are lengths along the bed; 1/cos(theta) on a raster's
+      // horizontal grid), so its markers for J dx^3 each (section 5: V_k of the lattice).
+      const double area_factor =
+          std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]) /
+          (4 * e * e);
+      auto n = normalised(normal);
       if (n[2] < 0) n = {-n[0], -n[1], -n[2]};
       for (int l = 0; l < layers; ++l) {
         const double depth = (l + 0.5) * dx;
-        markers.add(p[0] - depth * n[0], p[1] - depth * n[1], p[2] - depth * n[2], volume);
+        markers.add(p[0] - depth * n[0], p[1] - depth * n[1], p[2] - depth * n[2],
+                    area_factor * volume);
         ++added;
       }
     }

@@ -541,4 +541,44 @@ TEST(SphGeometry, PlaneWallTiltedNormal) {
   EXPECT_GT(probes, 50);
 }
 
+// A terrain wall's markers lie (l + 1/2) dx under the bed along its normal, and carry the bed's
+// volume: 3 layers dx thick under its area (section 5). The same 30 degree incline as the
+// analytic bed (x along the slope: J = 1) and as a raster over a horizontal grid, whose lattice
+// point stands for dx^2 / cos 30 of bed (J = 1.155): with dx^3 per marker the raster's wall
+// would hold 13% too little volume.
+TEST(SphGeometry, TerrainWallMarkersCarryTheVolumeUnderTheBed) {
+  const double slope = 30 * M_PI / 180, dx = 0.02, width = 0.4;
+  const int layers = 3;
+  // The raster: z = -x tan(slope) at the centres of 0.1 m cells, bilinear between them.
+  debris::terrain::AsciiGrid grid;
+  grid.ncols = 12;
+  grid.nrows = 6;
+  grid.cellsize = 0.1;
+  for (int j = 0; j < grid.nrows; ++j)
+    for (int i = 0; i < grid.ncols; ++i) grid.values.push_back(-(i + 0.5) * 0.1 * std::tan(slope));
+  const auto raster = debris::terrain::raster_surface(grid);
+  const auto analytic = debris::terrain::inclined_plane(slope);
+  // Footprints inside the raster's centres: 1 m along x (horizontal for the raster, along the
+  // slope for the analytic bed), 0.4 m across.
+  struct Bed {
+    const debris::terrain::Surface* surface;
+    double bed_length;  // along the slope
+  };
+  for (const Bed bed : {Bed{analytic.get(), 1.0}, Bed{raster.get(), 1.0 / std::cos(slope)}}) {
+    MarkerSet m;
+    const std::size_t added =
+        add_terrain_wall(m, *bed.surface, 0.1, 1.1, 0.1, 0.1 + width, dx, layers);
+    ASSERT_EQ(added, 50u * 20u * layers);
+    double volume = 0;
+    for (std::size_t k = 0; k < m.size(); ++k) volume += m.volume[k];
+    EXPECT_NEAR(volume, bed.bed_length * width * layers * dx, 1e-9 * volume);
+    // Depths below the bed z = -x tan(slope) (the analytic bed's physical x is x cos(slope)),
+    // along its normal (sin, 0, cos): dx/2, 3dx/2, 5dx/2, in that order per point.
+    for (std::size_t k = 0; k < m.size(); ++k) {
+      const double depth = -(m.x[k] * std::sin(slope) + m.z[k] * std::cos(slope));
+      EXPECT_NEAR(depth, (k % layers + 0.5) * dx, 1e-9) << k;
+    }
+  }
+}
+
 }  // namespace

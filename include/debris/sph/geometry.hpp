@@ -36,7 +36,8 @@ std::size_t add_plane_wall(MarkerSet& markers, std::array<double, 3> point,
                            std::array<double, 3> normal, const Box& clip, double dx, int layers);
 
 // Markers in `layers` layers under a terrain surface, on its bed coordinates
-// [x0, x1] x [y0, y1] at spacing dx, offset along the surface normal.
+// [x0, x1] x [y0, y1] at spacing dx, offset along the surface normal, each of the volume
+// J dx^3 that its bed area J dx^2 (J the coordinates' area factor) gives a layer dx thick.
 std::size_t add_terrain_wall(MarkerSet& markers, const terrain::Surface& surface, double x0,
                              double x1, double y0, double y1, double dx, int layers);
 
