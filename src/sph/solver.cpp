@@ -542,6 +542,9 @@ void ParticleSolver::save_state(io::CheckpointWriter& out) const {
   out.put("sph/dem_steps", dem_steps_);
   out.put("sph/boulder_acceleration", boulder_acceleration_);
   out.put("sph/boulder_angular_acceleration", boulder_angular_acceleration_);
+  // The last half step's diagnostics, which a resumed run reports until its first step.
+  out.put("sph/boulder_backstop_share", boulder_backstop_share_);
+  if (step_sph_force_) out.put("sph/step_sph_force", *step_sph_force_);
 }
 
 void ParticleSolver::load_state(const io::CheckpointReader& in) {
@@ -571,6 +574,15 @@ void ParticleSolver::load_state(const io::CheckpointReader& in) {
   // The end of advance(): the forces of this state (drift_ is below the sort threshold there).
   evaluate_forces();
   step_sph_force_.reset();
+  if (dem_) {  // (absent from the checkpoints of earlier versions: reported from the next step)
+    if (in.has("sph/boulder_backstop_share"))
+      in.get("sph/boulder_backstop_share", boulder_backstop_share_);
+    if (in.has("sph/step_sph_force")) {
+      dem::Vec3 force;
+      in.get("sph/step_sph_force", force);
+      step_sph_force_ = force;
+    }
+  }
 }
 
 void ParticleSolver::set_velocity(const std::vector<double>& vx, const std::vector<double>& vy,

@@ -115,6 +115,18 @@ TEST(CheckpointArchive, DamagedTruncatedAndForeignFilesAreRefused) {
 
 namespace {
 
+// Every diagnostic but the measurements (timings) of `a` and `b`, bit for bit.
+void expect_same_diagnostics(const runtime::Simulation& a, const runtime::Simulation& b,
+                             const char* when) {
+  const auto diagnostics_a = a.diagnostics(), diagnostics_b = b.diagnostics();
+  ASSERT_EQ(diagnostics_a.size(), diagnostics_b.size()) << when;
+  for (std::size_t d = 0; d < diagnostics_a.size(); ++d) {
+    if (test_support::is_measurement(diagnostics_a[d].first)) continue;
+    EXPECT_TRUE(test_support::same_bits({diagnostics_a[d].second}, {diagnostics_b[d].second}))
+        << diagnostics_a[d].first << " " << when;
+  }
+}
+
 // Runs `steps` steps of a simulation built from `scenario`, checkpoints it, runs `more` steps;
 // a second simulation built from the same scenario loads the checkpoint and runs the same
 // `more`: every field, diagnostic, gauge and body agrees bit for bit.
@@ -129,6 +141,8 @@ void expect_continuation(const v1::Scenario& scenario, int steps, int more) {
   second->load_state(io::CheckpointReader(dir / "state.ckpt"));
   ASSERT_EQ(second->time(), first->time());
   ASSERT_EQ(second->step_count(), first->step_count());
+  // The resumed run reports at once what the run reported at the checkpoint.
+  expect_same_diagnostics(*first, *second, "at the checkpoint");
   for (int k = 0; k < more; ++k) {
     const double dt = first->stable_time_step();
     ASSERT_EQ(second->stable_time_step(), dt) << "step " << k << " after the checkpoint";
@@ -141,13 +155,7 @@ void expect_continuation(const v1::Scenario& scenario, int steps, int more) {
     EXPECT_TRUE(test_support::same_bits(fields_a[f].values, fields_b[f].values))
         << fields_a[f].name;
   EXPECT_TRUE(test_support::same_bits(first->mesh().nodes, second->mesh().nodes));
-  const auto diagnostics_a = first->diagnostics(), diagnostics_b = second->diagnostics();
-  ASSERT_EQ(diagnostics_a.size(), diagnostics_b.size());
-  for (std::size_t d = 0; d < diagnostics_a.size(); ++d) {
-    if (test_support::is_measurement(diagnostics_a[d].first)) continue;
-    EXPECT_TRUE(test_support::same_bits({diagnostics_a[d].second}, {diagnostics_b[d].second}))
-        << diagnostics_a[d].first;
-  }
+  expect_same_diagnostics(*first, *second, "after the checkpoint");
   const auto gauges_a = first->gauges(), gauges_b = second->gauges();
   ASSERT_EQ(gauges_a.size(), gauges_b.size());
   for (std::size_t g = 0; g < gauges_a.size(); ++g)
