@@ -749,10 +749,10 @@ void DemSystem::set_external_loads(const std::vector<Vec3>& force,
     external_torque_.assign(spheres_.size(), Vec3{});
   }
   for (std::size_t i = 0; i < spheres_.size(); ++i) {
-    if (!spheres_.fixed[i]) {  // the held loads change: so do the current ones
-      spheres_.force[i] += force[i] - external_force_[i];
-      spheres_.torque[i] += torque[i] - external_torque_[i];
-    }
+    // The held loads change: so do the current ones (a fixed sphere's too, which only
+    // contact_forces reads).
+    spheres_.force[i] += force[i] - external_force_[i];
+    spheres_.torque[i] += torque[i] - external_torque_[i];
     external_force_[i] = force[i];
     external_torque_[i] = torque[i];
   }

@@ -371,6 +371,28 @@ TEST(DemTerrainMesh, HaloSurfaceIsTheTerrain) {
   EXPECT_THROW(terrain_triangles(*bed, 0, 1, 0, 1, 1e-4, halo, 0), std::invalid_argument);
 }
 
+// contact_forces is each sphere's contact force alone, before and after new external loads (the
+// SPH loads of the next step), for free and fixed spheres alike: a free sphere resting on a
+// fixed one presses on it with m g, whatever loads the fixed one is given.
+TEST(DemSystem, ContactForcesLeaveOutTheExternalLoadsOfFixedSpheresToo) {
+  SphereSet s;
+  s.add({0, 0, 0}, kRadius, kDensity, true);
+  const std::size_t top = s.add({0, 0, 2 * kRadius}, kRadius, kDensity);
+  DemConfig c;
+  c.normal_stiffness = 1e5;
+  c.restitution = 0.2;
+  DemSystem d(c, std::move(s), Walls{});
+  const double weight = d.spheres().mass[top] * 9.81;
+  while (d.time() < 1.0) d.advance(d.stable_time_step());  // settled on the fixed sphere
+  const auto before = d.contact_forces();
+  EXPECT_NEAR(before[0][2], -weight, 1e-6 * weight);
+  EXPECT_NEAR(before[top][2], weight, 1e-6 * weight);
+  d.set_external_loads({{5, -3, 7}, {0, 0, 0}}, {{1, 2, 3}, {0, 0, 0}});
+  const auto after = d.contact_forces();
+  for (std::size_t i = 0; i < after.size(); ++i)
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(after[i][a], before[i][a], 1e-9) << i << " " << a;
+}
+
 // A sphere held in the middle of a run (a boulder that left the domain) meets its contacts as
 // a fixed body at once: on the vectorised block path (linear, no rolling resistance) its pairs'
 // dampings follow the new m_e, as a system loaded from a checkpoint of the same state has them.
