@@ -397,35 +397,49 @@ void DemSystem::suppress_duplicate_triangle_contacts() {
   const std::size_t first = static_cast<std::size_t>(n) + walls_.planes.size();
   const std::size_t last = first + walls_.triangles.size();
   suppressed_.assign(pairs_.size(), 0);
-  // Per sphere, per surface: keep the face contacts, or else the deepest edge or vertex one.
+  // Per sphere, per surface (section 9.1's feature contacts): every face contact counts. An
+  // edge or vertex contact, deepest first, counts where its point stands out of the tangent
+  // plane of every contact kept before it towards the sphere, by more than a quarter of the
+  // halo: a crest the sphere meets beside the face it rests on. One that does not (the border
+  // of that face, a neighbour's edge in its plane, the same feature shared by several
+  // triangles) is the same contact again.
 #pragma omp parallel for schedule(static) if (n > 1024)
   for (long i = 0; i < n; ++i) {
     struct Touch {
       long pair;
       std::uint32_t surface;
-      double distance;
+      Vec3 point, normal;  // the closest point, and the unit normal from it to the centre
+      double distance, halo;
       bool on_face;
     };
     std::vector<Touch> touches;
+    const Vec3& x = spheres_.position[i];
     for (long p = first_start_[i]; p < first_start_[i + 1]; ++p) {  // walls are second bodies
       const std::size_t j = pairs_[p].j;
       if (j < first || j >= last) continue;
       const TriangleWall& t = walls_.triangles[j - first];
       bool on_face = false;
-      const Vec3& x = spheres_.position[i];
-      const double distance = norm(x - closest_point_on_triangle(x, t.a, t.b, t.c, on_face));
-      if (distance < spheres_.radius[i] + t.halo)
-        touches.push_back({p, t.surface, distance, on_face});
+      const Vec3 point = closest_point_on_triangle(x, t.a, t.b, t.c, on_face);
+      const double distance = norm(x - point);
+      if (distance < spheres_.radius[i] + t.halo && distance > 0)
+        touches.push_back(
+            {p, t.surface, point, (1.0 / distance) * (x - point), distance, t.halo, on_face});
     }
-    for (const Touch& a : touches) {
-      for (const Touch& b : touches) {
-        if (&a == &b || a.surface != b.surface) continue;
-        // a gives way to a face contact, or to a deeper (or as deep and earlier) edge contact
-        const bool beaten =
-            (!a.on_face && b.on_face) ||
-            (!a.on_face && !b.on_face &&
-             (b.distance < a.distance || (b.distance == a.distance && b.pair < a.pair)));
-        if (beaten) suppressed_[a.pair] = 1;
+    // Faces first, then edges and vertices by depth (ties: pair order).
+    std::sort(touches.begin(), touches.end(), [](const Touch& a, const Touch& b) {
+      if (a.on_face != b.on_face) return a.on_face;
+      if (a.distance != b.distance) return a.distance < b.distance;
+      return a.pair < b.pair;
+    });
+    for (std::size_t a = 0; a < touches.size(); ++a) {
+      if (touches[a].on_face) continue;
+      const double stands_out = std::max(0.25 * touches[a].halo, 1e-9 * spheres_.radius[i]);
+      for (std::size_t r = 0; r < a; ++r) {
+        if (suppressed_[touches[r].pair] || touches[r].surface != touches[a].surface) continue;
+        if (dot(touches[a].point - touches[r].point, touches[r].normal) <= stands_out) {
+          suppressed_[touches[a].pair] = 1;
+          break;
+        }
       }
     }
   }

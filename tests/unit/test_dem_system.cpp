@@ -254,10 +254,12 @@ TEST(DemSystem, TriangleMeshCarriesASphereOnceAtFacesEdgesAndVertices) {
       settle_on(std::vector<PlaneWall>{{{0, 0, 0}, {0, 0, 1}}}, {0.15, 0.05, 0.051});
   const double m = kDensity * 4.0 / 3.0 * M_PI * std::pow(kRadius, 3);
   EXPECT_NEAR(plane, kRadius - m * 9.81 / 1e5, 1e-9);
-  for (const Vec3 at : {Vec3{0.13, 0.05, 0.051},   // inside a face
-                        Vec3{0.1, 0.1, 0.051},     // on the diagonal edge
-                        Vec3{0.2, 0.13, 0.051},    // on an edge between cells
-                        Vec3{0.2, 0.2, 0.051}}) {  // on the centre vertex
+  for (const Vec3 at : {Vec3{0.13, 0.05, 0.051},         // inside a face
+                        Vec3{0.1, 0.1, 0.051},           // on the diagonal edge
+                        Vec3{0.2, 0.13, 0.051},          // on an edge between cells
+                        Vec3{0.2, 0.2, 0.051},           // on the centre vertex
+                        Vec3{0.202, 0.199, 0.051},       // beside it, the others' edges in reach
+                        Vec3{0.1012, 0.0995, 0.051}}) {  // beside the diagonal edge
     EXPECT_NEAR(settle_on(flat_mesh(0.01), at), plane, 1e-9) << at[0] << ", " << at[1];
   }
   // A capsule (segment with a halo) under the sphere carries it R + R_h - m g / K_n above its
@@ -265,6 +267,49 @@ TEST(DemSystem, TriangleMeshCarriesASphereOnceAtFacesEdgesAndVertices) {
   Walls rod;
   rod.segments.push_back({{-1, 0.05, 0}, {1, 0.05, 0}, 0.01});
   EXPECT_NEAR(settle_on(rod, {0.15, 0.05, 0.061}), 0.01 + plane, 1e-9);
+}
+
+// A crest beside the face a sphere rests on stops it (section 9.1: contacts by feature): a
+// floor, a step of R/2 (a vertical face) and the upper floor, one surface of triangles. A
+// sphere rolling at 0.2 m/s (no rolling resistance), far too slow to climb, meets the step's edge,
+// which stands out of the floor's plane, and rolls back; it neither passes the step's face nor
+// rises.
+TEST(DemSystem, ACrestBesideTheFaceASphereRestsOnStopsIt) {
+  const double step = 0.3, height = 0.5 * kRadius, halo = 0.002, v0 = 0.2;
+  Walls w;
+  const auto square = [&](const Vec3& p, const Vec3& u, const Vec3& v) {
+    w.triangles.push_back({p, p + u, p + u + v, halo, 4});
+    w.triangles.push_back({p, p + u + v, p + v, halo, 4});
+  };
+  square({-0.5, -0.5, -halo}, {step + 0.5, 0, 0}, {0, 1, 0});   // the floor
+  square({step, -0.5, -halo}, {0, 0, height}, {0, 1, 0});       // the step's face
+  square({step, -0.5, height - halo}, {0.5, 0, 0}, {0, 1, 0});  // the upper floor
+  SphereSet s;
+  s.add({0.2, 0, kRadius}, kRadius, kDensity);
+  s.velocity[0] = {v0, 0, 0};
+  s.angular_velocity[0] = {0, v0 / kRadius, 0};  // rolling
+  DemConfig c;
+  c.normal_stiffness = 1e5;
+  c.restitution = 0.5;
+  c.rolling_ratio = 0;  // so that it rolls on to the step
+  DemSystem d(c, std::move(s), w);
+  double furthest = 0, highest = 0;
+  while (d.time() < 1.0) {
+    d.advance(d.stable_time_step());
+    furthest = std::max(furthest, d.spheres().position[0][0]);
+    highest = std::max(highest, d.spheres().position[0][2]);
+  }
+  std::printf(
+      "DEM sphere at a step of R/2: furthest x = %.4f m (the edge at %.4f), highest z = "
+      "%.4f m, final v_x = %.3f m/s\n",
+      furthest, step, highest, d.spheres().velocity[0][0]);
+  // Touching the edge (at z = H - R_h) the centre is sqrt((R + R_h)^2 - (R - H + R_h)^2) short
+  // of it.
+  const double short_of_edge =
+      std::sqrt(std::pow(kRadius + halo, 2) - std::pow(kRadius - height + halo, 2));
+  EXPECT_LT(furthest, step - 0.9 * short_of_edge);
+  EXPECT_LT(highest, kRadius + 0.2 * height);
+  EXPECT_LT(d.spheres().velocity[0][0], 0.0);  // on its way back
 }
 
 // Down a 35 degree incline (tan 35 deg = 0.70 exceeds mu = 0.4 and the rolling resistance

@@ -27,8 +27,10 @@ struct PlaneWall {
 
 // A triangle of a wall surface (a flume, the terrain) with a halo of thickness R_h around it
 // (sphero-polyhedra, section 9.1). Triangles with the same `surface` form one surface, against
-// which a sphere has its face contacts, or, when it touches no face, its deepest edge or
-// vertex contact only: a sphere on a flat mesh is not pushed twice at a shared edge.
+// which a sphere has its face contacts, and those of its edge and vertex contacts that stand
+// out of the tangent plane of every deeper contact (a crest beside the face it rests on), by
+// more than a quarter of the halo: a sphere on a flat mesh is not pushed twice at a shared
+// edge or vertex, nor by a neighbour's edge in the plane of its face.
 struct TriangleWall {
   Vec3 a{}, b{}, c{};
   double halo = 0;
