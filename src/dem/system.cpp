@@ -442,6 +442,38 @@ void DemSystem::suppress_duplicate_triangle_contacts() {
         }
       }
     }
+    // A contact that passes from one triangle to the next (a sphere rolling across a shared
+    // edge) keeps its springs: each new contact takes the history of the nearest one of the
+    // surface that ends this step, within R/2 (the contact law projects it onto the new
+    // tangent plane). Section 9.1 keys the history by feature: here the features of one surface
+    // hand it on.
+    std::vector<long> ended;
+    for (long p = first_start_[i]; p < first_start_[i + 1]; ++p) {
+      const std::size_t j = pairs_[p].j;
+      if (j < first || j >= last || !touching_[p]) continue;
+      const bool kept = std::any_of(touches.begin(), touches.end(),
+                                    [&](const Touch& t) { return t.pair == p && !suppressed_[p]; });
+      if (!kept) ended.push_back(p);
+    }
+    for (const Touch& t : touches) {
+      if (ended.empty()) break;
+      if (suppressed_[t.pair] || touching_[t.pair]) continue;
+      long from = -1;
+      double nearest = 0.5 * spheres_.radius[i];
+      for (const long q : ended) {
+        const TriangleWall& w = walls_.triangles[pairs_[q].j - first];
+        if (w.surface != t.surface) continue;
+        bool on_face = false;
+        const double d = norm(closest_point_on_triangle(x, w.a, w.b, w.c, on_face) - t.point);
+        if (d <= nearest) {
+          nearest = d;
+          from = q;
+        }
+      }
+      if (from < 0) continue;
+      history_.set(t.pair, history_.get(from));
+      ended.erase(std::find(ended.begin(), ended.end(), from));
+    }
   }
 }
 

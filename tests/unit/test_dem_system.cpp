@@ -312,38 +312,47 @@ TEST(DemSystem, ACrestBesideTheFaceASphereRestsOnStopsIt) {
   EXPECT_LT(d.spheres().velocity[0][0], 0.0);  // on its way back
 }
 
-// Down a 35 degree incline (tan 35 deg = 0.70 exceeds mu = 0.4 and the rolling resistance
-// eta_r mu: the sphere slides and rolls): on a triangulated incline it follows the plane's
-// trajectory, to 1e-3 of the distance travelled (its tangential history restarts where it
-// crosses from one triangle's face to the next).
+// Down an incline, on a triangulated one the sphere follows the plane's trajectory: down 35
+// degrees (tan 35 deg = 0.70 exceeds mu = 0.4 and the rolling resistance eta_r mu: it slides
+// and rolls) and down 10 degrees without rolling resistance (it rolls without slipping, held by
+// its tangential spring).
+// Its springs pass from one triangle's face to the next (section 9.1), so the two agree to
+// 1e-9 of the distance travelled (restarted at each face, the rolling one was 4.5e-5 off).
 TEST(DemSystem, SphereRollsDownATriangulatedInclineAsDownAPlane) {
-  const double slope = 35 * M_PI / 180;
-  const Vec3 normal{-std::sin(slope), 0, std::cos(slope)},
-      along{std::cos(slope), 0, std::sin(slope)};
-  const auto run = [&](const Walls& walls) {
-    SphereSet s;
-    s.add(kRadius * normal, kRadius, kDensity);
-    DemConfig c;
-    c.normal_stiffness = 1e5;
-    c.restitution = 0.2;
-    c.friction = 0.4;
-    DemSystem d(c, std::move(s), walls);
-    while (d.time() < 0.4) d.advance(d.stable_time_step());
-    return d.spheres().position[0];
-  };
-  const Vec3 on_plane = run(std::vector<PlaneWall>{{{0, 0, 0}, normal}});
-  Walls mesh;
-  for (int i = -10; i < 10; ++i) {
-    const Vec3 p0 = (0.1 * i) * along + Vec3{0, -0.5, 0},
-               p1 = (0.1 * (i + 1)) * along + Vec3{0, -0.5, 0};
-    const Vec3 q0 = p0 + Vec3{0, 1, 0}, q1 = p1 + Vec3{0, 1, 0};
-    mesh.triangles.push_back({p0, p1, q1, 0, 0});
-    mesh.triangles.push_back({p0, q1, q0, 0, 0});
+  for (const double degrees : {35.0, 10.0}) {
+    const double slope = degrees * M_PI / 180;
+    const Vec3 normal{-std::sin(slope), 0, std::cos(slope)},
+        along{std::cos(slope), 0, std::sin(slope)};
+    const auto run = [&](const Walls& walls) {
+      SphereSet s;
+      s.add(kRadius * normal, kRadius, kDensity);
+      DemConfig c;
+      c.normal_stiffness = 1e5;
+      c.restitution = 0.2;
+      c.friction = 0.4;
+      c.rolling_ratio = degrees < 30 ? 0.0 : 0.12;  // eta_r mu = 0.4 would hold it at 10 degrees
+      DemSystem d(c, std::move(s), walls);
+      while (d.time() < 0.4) d.advance(d.stable_time_step());
+      return d.spheres().position[0];
+    };
+    const Vec3 on_plane = run(std::vector<PlaneWall>{{{0, 0, 0}, normal}});
+    Walls mesh;
+    for (int i = -10; i < 10; ++i) {
+      const Vec3 p0 = (0.1 * i) * along + Vec3{0, -0.5, 0},
+                 p1 = (0.1 * (i + 1)) * along + Vec3{0, -0.5, 0};
+      const Vec3 q0 = p0 + Vec3{0, 1, 0}, q1 = p1 + Vec3{0, 1, 0};
+      mesh.triangles.push_back({p0, p1, q1, 0, 0});
+      mesh.triangles.push_back({p0, q1, q0, 0, 0});
+    }
+    const Vec3 on_mesh = run(mesh);
+    const double travelled = norm(on_plane - kRadius * normal);
+    std::printf(
+        "DEM sphere down a triangulated %.0f degree incline: %.4f m, %.3g m from the "
+        "plane's\n",
+        degrees, travelled, norm(on_mesh - on_plane));
+    EXPECT_GT(travelled, 0.05);  // it went down the slope (x decreasing: the incline falls to -x)
+    EXPECT_LT(norm(on_mesh - on_plane), 1e-9 * travelled) << degrees << " degrees";
   }
-  const Vec3 on_mesh = run(mesh);
-  const double travelled = norm(on_plane - kRadius * normal);
-  EXPECT_GT(travelled, 0.1);  // it went down the slope (x decreasing: the incline falls to -x)
-  EXPECT_LT(norm(on_mesh - on_plane), 1e-3 * travelled);
 }
 
 // A wall's own mu (section 9.2: "or the wall's mu"). A sphere launched sliding without spin
