@@ -42,7 +42,6 @@ DemSystem::DemSystem(const DemConfig& config, SphereSet spheres, Walls walls)
     if (mu && !(*mu >= 0 && std::isfinite(*mu)))
       invalid(wall + ": friction must be finite and >= 0, got " + std::to_string(*mu));
     wall_friction_.push_back(mu);
-    any_wall_friction_ = any_wall_friction_ || mu.has_value();
   };
   for (std::size_t k = 0; k < walls_.planes.size(); ++k)
     own_friction(walls_.planes[k].friction, "plane wall " + std::to_string(k));
@@ -420,10 +419,9 @@ void DemSystem::suppress_duplicate_triangle_contacts() {
       const TriangleWall& t = walls_.triangles[j - first];
       bool on_face = false;
       const Vec3 point = closest_point_on_triangle(x, t.a, t.b, t.c, on_face);
-      const double distance = norm(x - point);
-      if (distance < spheres_.radius[i] + t.halo && distance > 0)
-        touches.push_back(
-            {p, t.surface, point, (1.0 / distance) * (x - point), distance, t.halo, on_face});
+      // The contact test of pair_load's geometry, so that both count the same contacts.
+      if (const auto g = sphere_feature(x, spheres_.radius[i], point, t.halo))
+        touches.push_back({p, t.surface, point, g->normal, norm(x - point), t.halo, on_face});
     }
     // Faces first, then edges and vertices by depth (ties: pair order).
     std::sort(touches.begin(), touches.end(), [](const Touch& a, const Touch& b) {

@@ -343,8 +343,9 @@ struct FluidLoop {
       long body_span = -1;  // the first cell of the span whose body markers body_markers holds
       PairTerms terms;
       // One cell of the sorted set at a time: its particles share the packed candidates. Each
-      // particle's sums run in packing order, whatever thread takes the cell.
-#pragma omp for schedule(dynamic, 64)
+      // particle's sums run in packing order, whatever thread takes the cell. Chunks of 21
+      // spans' worth of groups, so that a thread mostly packs a span's body markers once.
+#pragma omp for schedule(dynamic, 63)
       for (long group = 0; group < groups; ++group) {
         const long row = group / groups_per_row,
                    first = row * nx + (group % groups_per_row) * kGroup;

@@ -575,6 +575,7 @@ void ParticleSolver::load_state(const io::CheckpointReader& in) {
   evaluate_forces();
   step_sph_force_.reset();
   if (dem_) {  // (absent from the checkpoints of earlier versions: reported from the next step)
+    boulder_backstop_share_ = 0;
     if (in.has("sph/boulder_backstop_share"))
       in.get("sph/boulder_backstop_share", boulder_backstop_share_);
     if (in.has("sph/step_sph_force")) {

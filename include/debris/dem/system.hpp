@@ -28,9 +28,10 @@ struct PlaneWall {
 // A triangle of a wall surface (a flume, the terrain) with a halo of thickness R_h around it
 // (sphero-polyhedra, section 9.1). Triangles with the same `surface` form one surface, against
 // which a sphere has its face contacts, and those of its edge and vertex contacts that stand
-// out of the tangent plane of every deeper contact (a crest beside the face it rests on), by
-// more than a quarter of the halo: a sphere on a flat mesh is not pushed twice at a shared
-// edge or vertex, nor by a neighbour's edge in the plane of its face.
+// out, by more than a quarter of the halo, of the tangent plane of every contact kept before
+// them (its faces, then deeper edges and vertices): a crest beside the face it rests on. A
+// sphere on a flat mesh is not pushed twice at a shared edge or vertex, nor by a neighbour's
+// edge in the plane of its face.
 struct TriangleWall {
   Vec3 a{}, b{}, c{};
   double halo = 0;
@@ -187,14 +188,13 @@ class DemSystem {
   // The contact blocks' input: the spheres' records, and each pair's G_n and G_t.
   std::vector<ContactSphere> contact_spheres_;
   std::vector<double> pair_normal_damping_, pair_tangential_damping_;
-  // Per wall (wall_forces' order): its own mu, if it has one.
+  // Per wall (wall_forces' order): its own mu, if it has one (wall pairs go through
+  // constants() on either path).
   std::vector<std::optional<double>> wall_friction_;
-  bool any_wall_friction_ = false;
   // Whether the sphere pairs go through the contact blocks: the linear model without rolling
-  // resistance, one mu for every pair.
+  // resistance.
   bool in_blocks() const {
-    return base_.model == NormalModel::linear && !(base_.rolling_stiffness > 0) &&
-           !any_wall_friction_;
+    return base_.model == NormalModel::linear && !(base_.rolling_stiffness > 0);
   }
   Vec3 wall_impulse_{};
   Vec3 wall_force_on_spheres() const;

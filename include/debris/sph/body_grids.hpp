@@ -2,9 +2,9 @@
 // The markers of moving bodies indexed for the fluid loop's searches (physics/sph-dem.md
 // sections 3, 10.2): each body's markers in the cells of a small grid of its own, aligned with
 // the fluid's, of cells of about the support, just covering the body; and a coarse grid
-// listing the bodies near each of its cells. A fluid group searches the bodies listed at its first
-// cell, each in its own grid, instead of a table over every cell of the fluid's grid, which the few
-// bodies barely occupy.
+// listing the bodies near each of its cells. A span of fluid cells (kBodySpanCells along x)
+// searches the bodies listed at its first cell, each in its own grid, instead of a table over
+// every cell of the fluid's grid, which the few bodies barely occupy.
 #include <algorithm>
 #include <array>
 #include <cmath>
