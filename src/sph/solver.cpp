@@ -184,20 +184,33 @@ void ParticleSolver::add_boulders(Boulders boulders) {
   dem_ =
       std::make_unique<dem::DemSystem>(d, std::move(boulders.spheres), std::move(boulders.walls));
   // The boulders displace the fluid: particles inside a sphere, or inside its image across a
-  // periodic face, are dropped.
+  // periodic face, are dropped. Each sphere searches the fluid's cells within its radius, so
+  // thousands of boulders cost no more than a sort of the fluid.
+  wrap_periodic();
+  sort_particles();
   const dem::SphereSet& placed = dem_->spheres();
   std::size_t displaced = 0;
-  for (std::size_t i = 0; i < fluid_.size(); ++i) {
-    const dem::Vec3 x{fluid_.x[i], fluid_.y[i], fluid_.z[i]};
-    for (std::size_t b = 0; b < placed.size(); ++b) {
-      if (dem::norm(dem_->separation(x, placed.position[b])) < placed.radius[b]) {
-        fluid_.flags[i] |= flag_remove;
-        ++displaced;
-        break;
-      }
-    }
+  for (std::size_t b = 0; b < placed.size(); ++b) {
+    const dem::Vec3& c = placed.position[b];  // wrapped into the box by the DEM
+    const double radius = placed.radius[b];
+    for_each_candidate_run_box(
+        grid_, fluid_cells_, c, c, radius,
+        [&](std::uint32_t begin, std::uint32_t end, double sx, double sy, double sz) {
+          for (std::uint32_t i = begin; i < end; ++i) {
+            const double rx = fluid_.x[i] + sx - c[0], ry = fluid_.y[i] + sy - c[1],
+                         rz = fluid_.z[i] + sz - c[2];
+            if (std::sqrt(rx * rx + ry * ry + rz * rz) < radius &&
+                !(fluid_.flags[i] & flag_remove)) {
+              fluid_.flags[i] |= flag_remove;
+              ++displaced;
+            }
+          }
+        });
   }
-  if (displaced > 0) fluid_.remove_flagged();
+  if (displaced > 0) {
+    fluid_.remove_flagged();
+    drift_ = std::numeric_limits<double>::infinity();  // the cell ranges are stale: sort
+  }
   // The backstop's spring from the lightest particle and the acoustic step (section 10.1.4).
   if (fluid_.size() > 0) {
     const double m_min = *std::min_element(fluid_.mass.begin(), fluid_.mass.end());
