@@ -191,21 +191,14 @@ void ParticleSolver::add_boulders(Boulders boulders) {
   const dem::SphereSet& placed = dem_->spheres();
   std::size_t displaced = 0;
   for (std::size_t b = 0; b < placed.size(); ++b) {
-    const dem::Vec3& c = placed.position[b];  // wrapped into the box by the DEM
-    const double radius = placed.radius[b];
-    for_each_candidate_run_box(
-        grid_, fluid_cells_, c, c, radius,
-        [&](std::uint32_t begin, std::uint32_t end, double sx, double sy, double sz) {
-          for (std::uint32_t i = begin; i < end; ++i) {
-            const double rx = fluid_.x[i] + sx - c[0], ry = fluid_.y[i] + sy - c[1],
-                         rz = fluid_.z[i] + sz - c[2];
-            if (std::sqrt(rx * rx + ry * ry + rz * rz) < radius &&
-                !(fluid_.flags[i] & flag_remove)) {
-              fluid_.flags[i] |= flag_remove;
-              ++displaced;
-            }
-          }
-        });
+    // The centre is wrapped into the box by the DEM; the fluid is freshly sorted (no drift).
+    coupling::for_each_particle_inside(fluid_, grid_, fluid_cells_, 0.0, placed.position[b],
+                                       placed.radius[b],
+                                       [&](std::uint32_t i, double, double, double, double) {
+                                         if (fluid_.flags[i] & flag_remove) return;
+                                         fluid_.flags[i] |= flag_remove;
+                                         ++displaced;
+                                       });
   }
   if (displaced > 0) {
     fluid_.remove_flagged();

@@ -97,8 +97,6 @@ class DemSystem {
 
   const SphereSet& spheres() const { return spheres_; }
   const Walls& walls() const { return walls_; }
-  // a - b by the minimum image along the periodic axes, for points inside the box.
-  Vec3 separation(const Vec3& a, const Vec3& b) const;
   double time() const { return time_; }
   long contact_count() const;
   long pair_list_builds() const { return builds_; }
@@ -151,6 +149,7 @@ class DemSystem {
                                                                        double dt,
                                                                        bool any_suppressed);
   void wrap(Vec3& x) const;
+  Vec3 separation(const Vec3& a, const Vec3& b) const;  // a - b, minimum image
   // The pair's constants: the model's (base_) with the pair's m_e, R* and G_n.
   [[gnu::always_inline]] inline PairConstants constants(std::uint32_t i, std::uint32_t j) const;
   std::optional<ContactGeometry> geometry(const Pair& pair) const;
