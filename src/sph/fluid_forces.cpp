@@ -123,11 +123,9 @@ struct FluidLoop {
         // density_diffusion_term (fluid_terms.hpp, section 4.1) with 1/(r^2 + eta^2) = inv_d2.
         t_diff[n] = psi * volume_j * (-fr * r2) * inv_d2;
       }
-      // artificial_viscosity (fluid_terms.hpp; Monaghan 1992, section 4.3), branch-free: mu = 0
-      // for receding pairs.
-      const double mu = p.h * std::min(v_dot_x, 0.0) * inv_d2;
-      const double pi_ij =
-          (-p.alpha * 0.5 * (c_i + sound[j]) * mu + p.beta * mu * mu) * inv_rho_bar;
+      // Monaghan 1992, section 4.3
+      const double pi_ij = artificial_viscosity_of_reciprocals(v_dot_x, inv_d2, inv_rho_bar, p.h,
+                                                               c_i + sound[j], p.alpha, p.beta);
       const double fp = pressure_factor(m_j, p_rho2_i, p_rho2[j], pi_ij, fr);
       double fax = fp * dx, fay = fp * dy, faz = fp * dz;
       if constexpr (kLaminar) {
@@ -151,7 +149,7 @@ struct FluidLoop {
 
   // What particle i needs of itself for its marker pairs.
   struct MarkerSide {
-    double vx, vy, vz, density, sound_speed, p_rho2;
+    double vx, vy, vz, density, sound_speed, pressure;
   };
   // Read through plain pointers taken once, so that the reactions' pass vectorises.
   struct FluidSide {
@@ -164,8 +162,7 @@ struct FluidLoop {
           sound_speed(f.sound_speed.data()),
           pressure(f.pressure.data()) {}
     MarkerSide operator()(long i) const {
-      const double rho_i = density[i];
-      return {vx[i], vy[i], vz[i], rho_i, sound_speed[i], pressure[i] / (rho_i * rho_i)};
+      return {vx[i], vy[i], vz[i], density[i], sound_speed[i], pressure[i]};
     }
   };
 
@@ -205,17 +202,25 @@ struct FluidLoop {
     const double dvx = i.vx - m.viscous_vx[k], dvy = i.vy - m.viscous_vy[k],
                  dvz = i.vz - m.viscous_vz[k];
     const double v_dot_x = dvx * dx + dvy * dy + dvz * dz;
-    const double rho_k = m.density[k], m_k = rho_k * m.volume[k];
-    const double pi_ik =
-        artificial_viscosity(v_dot_x, r2, eta2, p.h, 0.5 * (i.sound_speed + m.sound_speed[k]),
-                             0.5 * (i.density + rho_k), p.alpha, p.beta);
-    const double fp = pressure_factor(m_k, i.p_rho2, m.pressure[k] / (rho_k * rho_k), pi_ik, fr);
+    const double rho_i = i.density, rho_k = m.density[k], m_k = rho_k * m.volume[k];
+    // One reciprocal for 1/(r^2 + eta^2), 1/rho_bar, 1/rho_i and 1/rho_k.
+    const double d2 = r2 + eta2, rho_sum = rho_i + rho_k, rho_ik = rho_i * rho_k;
+    const double q = 1.0 / (d2 * rho_sum * rho_ik);
+    const double inv_d2 = q * rho_sum * rho_ik, inv_rho_bar = 2.0 * q * d2 * rho_ik;
+    const double inv_rho_ik = q * d2 * rho_sum;
+    const double inv_rho_i = inv_rho_ik * rho_k, inv_rho_k = inv_rho_ik * rho_i;
+    // Monaghan 1992, section 4.3
+    const double pi_ik = artificial_viscosity_of_reciprocals(
+        v_dot_x, inv_d2, inv_rho_bar, p.h, i.sound_speed + m.sound_speed[k], p.alpha, p.beta);
+    const double fp = pressure_factor(m_k, i.pressure * inv_rho_i * inv_rho_i,
+                                      m.pressure[k] * inv_rho_k * inv_rho_k, pi_ik, fr);
     t.ax = fp * dx;
     t.ay = fp * dy;
     t.az = fp * dz;
     if constexpr (kLaminar) {
       if (p.no_slip_walls) {
-        const double fv = morris_viscosity_factor(m_k, mu_sum, i.density, rho_k, fr, r2, eta2);
+        // morris_viscosity_factor (fluid_terms.hpp; Morris et al. 1997, section 4.4)
+        const double fv = m_k * mu_sum * inv_rho_ik * fr * r2 * inv_d2;
         t.ax += fv * dvx;
         t.ay += fv * dvy;
         t.az += fv * dvz;

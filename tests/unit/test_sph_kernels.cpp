@@ -259,6 +259,24 @@ TEST(SphFluidTerms, ArtificialViscosityActsOnlyOnApproachingPairs) {
             artificial_viscosity(-0.1, r2, eta2, h, c, rho, alpha, 0.0));
 }
 
+// The pair passes' branch-free form from the reciprocals is the same Pi_ij, and 0 for receding
+// pairs.
+TEST(SphFluidTerms, ArtificialViscosityOfReciprocalsIsTheSamePi) {
+  const double h = 0.013, r2 = 0.8 * h * h, eta2 = 0.01 * h * h, alpha = 0.05, beta = 0.3;
+  const double c_i = 30, c_j = 31, rho_i = 1000, rho_j = 1012;
+  const double inv_d2 = 1 / (r2 + eta2), inv_rho_bar = 2 / (rho_i + rho_j);
+  for (double v_dot_x : {-0.5, -0.01, -1e-6, 0.0, 0.2}) {
+    const double pi = artificial_viscosity(v_dot_x, r2, eta2, h, 0.5 * (c_i + c_j),
+                                           0.5 * (rho_i + rho_j), alpha, beta);
+    const double of_reciprocals = artificial_viscosity_of_reciprocals(v_dot_x, inv_d2, inv_rho_bar,
+                                                                      h, c_i + c_j, alpha, beta);
+    EXPECT_NEAR(of_reciprocals, pi, 1e-14 * std::abs(pi)) << v_dot_x;
+    if (v_dot_x >= 0) {
+      EXPECT_EQ(of_reciprocals, 0.0) << v_dot_x;
+    }
+  }
+}
+
 TEST(SphFluidTerms, SignsWithTheKernelsGradientFactor) {
   const double h = 0.01, r = 1.3 * h, r2 = r * r, eta2 = 0.01 * h * h;
   const WendlandC2 w(h);

@@ -2,6 +2,7 @@
 // The weakly compressible fluid's pair terms (physics/sph-dem.md section 4), each for one pair
 // (i, j) with x_ij = x_i - x_j, r^2 = |x_ij|^2, grad_i W_ij = F x_ij, v_ij = v_i - v_j.
 // The pair loop (fluid_forces.cpp) composes them; each is a small inline function.
+#include <algorithm>
 
 namespace debris::sph {
 
@@ -35,6 +36,15 @@ inline double artificial_viscosity(double v_dot_x, double r2, double eta2, doubl
   if (v_dot_x >= 0) return 0.0;
   const double mu = h * v_dot_x / (r2 + eta2);
   return (-alpha * c_bar * mu + beta * mu * mu) / rho_bar;
+}
+
+// The same from the pair's reciprocals 1/(r^2 + eta^2) and 1/rho_bar, branch-free (mu = 0 for
+// receding pairs), for the vectorised pair passes; c_sum = c_i + c_j.
+inline double artificial_viscosity_of_reciprocals(double v_dot_x, double inv_d2, double inv_rho_bar,
+                                                  double h, double c_sum, double alpha,
+                                                  double beta) {
+  const double mu = h * std::min(v_dot_x, 0.0) * inv_d2;
+  return (-alpha * 0.5 * c_sum * mu + beta * mu * mu) * inv_rho_bar;
 }
 
 // Symmetric pressure term: dv_i/dt += -m_j (p_i/rho_i^2 + p_j/rho_j^2 + Pi_ij) F x_ij
