@@ -170,10 +170,11 @@ BENCHMARK(BM_ForceEvaluation)->Apply(dam_break_sizes);
 BENCHMARK(BM_ForceEvaluationBoulders)->Apply(dam_break_sizes);
 BENCHMARK(BM_Step)->Apply(dam_break_sizes);
 BENCHMARK(BM_StepBoulders)->Apply(dam_break_sizes);
+// 30 pairs of steps: the per-step ratios spread by several percent on a shared machine.
 BENCHMARK(BM_BoulderOverhead)
     ->Args({1000, 1})
     ->Args({1000, 2})
-    ->Iterations(10)
+    ->Iterations(30)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_MAIN();
