@@ -129,9 +129,9 @@ struct FluidLoop {
       const double fp = pressure_factor(m_j, p_rho2_i, p_rho2[j], pi_ij, fr);
       double fax = fp * dx, fay = fp * dy, faz = fp * dz;
       if constexpr (kLaminar) {
-        // morris_viscosity_factor (fluid_terms.hpp; Morris et al. 1997, section 4.4), with
-        // m_j/(rho_i rho_j) = V_j / rho_i.
-        const double fv = volume_j * inv_rho_i * mu_sum * fr * r2 * inv_d2;
+        // Morris et al. 1997, section 4.4, with m_j/(rho_i rho_j) = V_j / rho_i.
+        const double fv =
+            morris_viscosity_of_reciprocals(volume_j * inv_rho_i, mu_sum, fr, r2, inv_d2);
         fax += fv * dvx;
         fay += fv * dvy;
         faz += fv * dvz;
@@ -219,8 +219,8 @@ struct FluidLoop {
     t.az = fp * dz;
     if constexpr (kLaminar) {
       if (p.no_slip_walls) {
-        // morris_viscosity_factor (fluid_terms.hpp; Morris et al. 1997, section 4.4)
-        const double fv = m_k * mu_sum * inv_rho_ik * fr * r2 * inv_d2;
+        // Morris et al. 1997, section 4.4
+        const double fv = morris_viscosity_of_reciprocals(m_k * inv_rho_ik, mu_sum, fr, r2, inv_d2);
         t.ax += fv * dvx;
         t.ay += fv * dvy;
         t.az += fv * dvz;

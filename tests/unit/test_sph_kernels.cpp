@@ -313,6 +313,10 @@ TEST(SphFluidTerms, SignsWithTheKernelsGradientFactor) {
   EXPECT_NEAR(fv, 1e-3 * 2e-3 / (1000.0 * 1005.0) * f * r2 / (r2 + eta2), 1e-15 * std::abs(fv));
   EXPECT_EQ(morris_viscosity_factor(1e-3, 2e-3, 1005.0, 1000.0, f, r2, eta2), fv);
   EXPECT_EQ(morris_viscosity_factor(1e-3, 0.0, 1005.0, 1000.0, f, r2, eta2), 0.0);
+  // The pair passes' form from the reciprocals is the same factor.
+  EXPECT_NEAR(
+      morris_viscosity_of_reciprocals(1e-3 / (1000.0 * 1005.0), 2e-3, f, r2, 1 / (r2 + eta2)), fv,
+      1e-14 * std::abs(fv));
   // The cubic spline's F has the same sign everywhere in the support.
   const CubicSpline cs(h);
   for (double q : {0.0, 0.3, 1.0, 1.7, 1.999}) EXPECT_LT(cs.gradient_factor(q * h), 0.0) << q;

@@ -62,4 +62,11 @@ inline double morris_viscosity_factor(double m_j, double mu_sum, double rho_i, d
   return m_j * mu_sum / (rho_i * rho_j) * f * r2 / (r2 + eta2);
 }
 
+// The same from the pair's m_j/(rho_i rho_j) (`mass_per_rho2`) and 1/(r^2 + eta^2), for the
+// pair passes, which share one reciprocal.
+inline double morris_viscosity_of_reciprocals(double mass_per_rho2, double mu_sum, double f,
+                                              double r2, double inv_d2) {
+  return mass_per_rho2 * mu_sum * f * r2 * inv_d2;
+}
+
 }  // namespace debris::sph
