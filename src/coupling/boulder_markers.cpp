@@ -65,9 +65,10 @@ void BoulderMarkers::place(const sph::GridGeometry& grid, const std::vector<Body
     y[k] = p[1];
     z[k] = p[2];
   }
-  source_ =
-      grids_.sort(grid, body_, x, y, z, poses.size(), support, static_cast<int>(sph::kBodySpanCells));
+  source_ = grids_.sort(grid, body_, x, y, z, poses.size(), support,
+                        static_cast<int>(sph::kBodySpanCells));
   placed_.resize(static_cast<std::size_t>(n));
+  placed_body_.resize(static_cast<std::size_t>(n));
   arm_.resize(static_cast<std::size_t>(n));
   acceleration_x_.resize(n);
   acceleration_y_.resize(n);
@@ -87,6 +88,7 @@ void BoulderMarkers::place(const sph::GridGeometry& grid, const std::vector<Body
     placed_.z[k] = p[2];
     placed_.volume[k] = volume_[s];
     placed_.cell[k] = grid.cell_of(p[0], p[1], p[2]);
+    placed_body_[k] = body_[s];
     arm_[k] = r;
     // v_k = V + w x r, a_k = A + alpha x r + w x (w x r) (section 10.2)
     const Vec3 v = b.velocity + cross(b.angular_velocity, r);
@@ -111,7 +113,7 @@ void BoulderMarkers::body_loads(const std::vector<double>& force_x,
   torque.assign(bodies, Vec3{});
   // Serial, in placed order: the same sums for any thread count.
   for (std::size_t k = 0; k < placed_.size(); ++k) {
-    const std::uint32_t b = body_[source_[k]];
+    const std::uint32_t b = placed_body_[k];
     const Vec3 f{force_x[k], force_y[k], force_z[k]};
     force[b] += f;
     torque[b] += cross(arm_[k], f);  // T_B = sum (x_k - X_c) x f_k (section 10.1)
@@ -121,7 +123,7 @@ void BoulderMarkers::body_loads(const std::vector<double>& force_x,
 std::size_t BoulderMarkers::bytes() const {
   return placed_.bytes() + grids_.bytes() + body_.capacity() * sizeof(std::uint32_t) +
          offset_.capacity() * sizeof(Vec3) + volume_.capacity() * sizeof(double) +
-         source_.capacity() * sizeof(std::uint32_t) +
+         (source_.capacity() + placed_body_.capacity()) * sizeof(std::uint32_t) +
          (arm_.capacity() + centres_.capacity()) * sizeof(Vec3) +
          3 * acceleration_x_.capacity() * sizeof(double);
 }

@@ -21,6 +21,8 @@
 namespace debris::sph {
 namespace {
 
+using dem::operator+=;
+
 struct Accumulator {
   double ax = 0, ay = 0, az = 0, continuity = 0, diffusion = 0;
   long pairs = 0;
@@ -36,6 +38,18 @@ struct PairTerms {
     for (auto* a : {&continuity, &diffusion, &ax, &ay, &az}) a->resize(n);
   }
 };
+
+// One chunk of the pair loop's groups' load on one body: the reactions of the pairs of the
+// chunk's particles with the body's markers, in particle and pair order.
+struct ChunkLoad {
+  long chunk;
+  std::uint32_t body;
+  dem::Vec3 force, torque;
+};
+
+// The pair loop's chunks of groups (21 spans of body markers): a chunk is one thread's, in
+// order, whatever the thread count.
+constexpr long kChunkGroups = 21 * (kBodySpanCells / kGroup);
 
 // Sum of t[0..n) in a fixed order (8 interleaved partial sums, then added in turn), the same
 // for any thread count; the interleaving lets the loop vectorise.
@@ -302,6 +316,40 @@ struct FluidLoop {
     force_z[k] = fixed_order_sum(t_az, count);
   }
 
+  // Adds the reactions f_k = -m_i a_ik of particle i's pairs with the body markers selected in
+  // c, their a_ik in t (as marker_pairs left them), to the loads of `chunk`: the entries of
+  // `loads` from `first` on, one per body. Each run of pairs with one body is summed first.
+  void add_body_reactions(long i, const CellCandidates& c, const PairTerms& t, long chunk,
+                          std::size_t first, std::vector<ChunkLoad>& loads) const {
+    if (c.count == 0) return;  // (marker_pairs selected nothing: c.hits is another's)
+    const double m_i = f.mass[i];
+    const std::uint32_t* __restrict hit = c.hit.data();
+    const std::uint32_t* __restrict cj = c.j.data();
+    const double* __restrict ax = t.ax.data();
+    const double* __restrict ay = t.ay.data();
+    const double* __restrict az = t.az.data();
+    for (int n = 0; n < c.hits;) {
+      const std::uint32_t b = bodies.body[cj[hit[n]]];
+      double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
+      for (; n < c.hits && bodies.body[cj[hit[n]]] == b; ++n) {
+        const double gx = -m_i * ax[n], gy = -m_i * ay[n], gz = -m_i * az[n];
+        const dem::Vec3& r = bodies.arm[cj[hit[n]]];
+        fx += gx;
+        fy += gy;
+        fz += gz;
+        // (x_k - X_c) x f_k (section 10.1)
+        tx += r[1] * gz - r[2] * gy;
+        ty += r[2] * gx - r[0] * gz;
+        tz += r[0] * gy - r[1] * gx;
+      }
+      std::size_t e = first;
+      while (e < loads.size() && loads[e].body != b) ++e;
+      if (e == loads.size()) loads.push_back({chunk, b, {}, {}});
+      loads[e].force += dem::Vec3{fx, fy, fz};
+      loads[e].torque += dem::Vec3{tx, ty, tz};
+    }
+  }
+
   // The reactions of every marker of `m`, its fluid neighbours gathered as the extrapolation
   // gathers them.
   void reactions(const MarkerSet& m, const std::vector<long>& groups, double* force_x,
@@ -313,21 +361,9 @@ struct FluidLoop {
                                });
   }
 
-  // The extrapolation to every marker of `m` and then its reaction, over one gather.
-  void extrapolate_with_reactions(MarkerSet& m, const std::vector<long>& groups,
-                                  const TaitEquation& eos, const MarkerAcceleration& a,
-                                  double* force_x, double* force_y, double* force_z) const {
-    const FreeState free(eos);
-    for_each_marker_with_fluid(grid, fluid_cells, f, p.fluid_bounds, m, groups, p.fluid_reach,
-                               [&](long k, CellCandidates& c) {
-                                 extrapolate_one_marker(f, m, kernel, support2, eos, free,
-                                                        p.gravity, a, k, c);
-                                 marker_reaction(m, k, c, force_x, force_y, force_z);
-                               });
-  }
-
-  // Writes each particle's rates to `out` (the set the loop reads, given writable).
-  PairCount run(ParticleSet& out) const {
+  // Writes each particle's rates to `out` (the set the loop reads, given writable), and with
+  // `loads` the bodies' loads.
+  PairCount run(ParticleSet& out, BodyLoads* loads) const {
     const long n = static_cast<long>(f.size());
     // Groups of kGroup cells along x (contiguous in the sorted set) share their candidates.
     const long nx = grid.cells[0], groups_per_row = (nx + kGroup - 1) / kGroup;
@@ -342,15 +378,20 @@ struct FluidLoop {
       p_rho2[i] = f.pressure[i] * inv_rho[i] * inv_rho[i];
     }
     long pairs = 0, fewest = n > 0 ? std::numeric_limits<long>::max() : 0;
+    const bool reduce_loads = loads != nullptr && !bodies.empty();
+    std::vector<ChunkLoad> chunk_loads;  // of all threads
 #pragma omp parallel reduction(+ : pairs) reduction(min : fewest)
     {
       CellCandidates fluid, wall_markers, body_markers;
       long body_span = -1;  // the first cell of the span whose body markers body_markers holds
       PairTerms terms;
+      std::vector<ChunkLoad> my_loads;
+      long chunk = -1;
+      std::size_t chunk_first = 0;  // the entries of `chunk` in my_loads
       // One cell of the sorted set at a time: its particles share the packed candidates. Each
       // particle's sums run in packing order, whatever thread takes the cell. Chunks of 21
       // spans' worth of groups, so that a thread mostly packs a span's body markers once.
-#pragma omp for schedule(dynamic, 63)
+#pragma omp for schedule(dynamic, kChunkGroups)
       for (long group = 0; group < groups; ++group) {
         const long row = group / groups_per_row,
                    first = row * nx + (group % groups_per_row) * kGroup;
@@ -381,10 +422,18 @@ struct FluidLoop {
             body_span = span;
           }
         }
+        if (reduce_loads && group / kChunkGroups != chunk) {
+          chunk = group / kChunkGroups;
+          chunk_first = my_loads.size();
+        }
         for (long i = b; i < e; ++i) {
           Accumulator acc = fluid_pairs(i, fluid, terms, inv_rho.data(), p_rho2.data());
           if (!walls.empty()) marker_pairs(i, wall_markers, *walls.markers, terms, acc);
-          if (!bodies.empty()) marker_pairs(i, body_markers, *bodies.markers, terms, acc);
+          if (!bodies.empty()) {
+            marker_pairs(i, body_markers, *bodies.markers, terms, acc);
+            if (reduce_loads)
+              add_body_reactions(i, body_markers, terms, chunk, chunk_first, my_loads);
+          }
           out.density_rate[i] = f.density[i] * acc.continuity + diffusion_scale * acc.diffusion;
           out.ax[i] = acc.ax + p.gravity[0];
           out.ay[i] = acc.ay + p.gravity[1];
@@ -392,6 +441,23 @@ struct FluidLoop {
           pairs += acc.pairs;
           fewest = std::min(fewest, acc.pairs);
         }
+      }
+      if (reduce_loads) {
+#pragma omp critical(debris_sph_body_loads)
+        chunk_loads.insert(chunk_loads.end(), my_loads.begin(), my_loads.end());
+      }
+    }
+    if (reduce_loads) {
+      // Chunk by chunk, in order (one entry per chunk and body): the same sums for any thread
+      // count (section 10.1, point 5).
+      std::sort(chunk_loads.begin(), chunk_loads.end(), [](const ChunkLoad& a, const ChunkLoad& b) {
+        return a.chunk != b.chunk ? a.chunk < b.chunk : a.body < b.body;
+      });
+      loads->force.assign(bodies.bodies, dem::Vec3{});
+      loads->torque.assign(bodies.bodies, dem::Vec3{});
+      for (const ChunkLoad& l : chunk_loads) {
+        loads->force[l.body] += l.force;
+        loads->torque[l.body] += l.torque;
       }
     }
     return {pairs, fewest};
@@ -446,9 +512,10 @@ bool zero_forces(std::size_t n, std::vector<double>& force_x, std::vector<double
 }  // namespace
 
 PairCount fluid_forces(const GridGeometry& grid, ParticleSet& fluid, const CellRanges& fluid_cells,
-                       MarkerCells walls, BodyMarkers bodies, const FluidForceParameters& p) {
+                       MarkerCells walls, BodyMarkers bodies, const FluidForceParameters& p,
+                       BodyLoads* loads) {
   return dispatch(grid, fluid, fluid_cells, walls, bodies, p,
-                  [&](const auto& loop) { return loop.run(fluid); });
+                  [&](const auto& loop) { return loop.run(fluid, loads); });
 }
 
 void marker_reactions(const GridGeometry& grid, const ParticleSet& fluid,
@@ -459,20 +526,6 @@ void marker_reactions(const GridGeometry& grid, const ParticleSet& fluid,
   if (!zero_forces(markers.size(), force_x, force_y, force_z)) return;
   dispatch(grid, fluid, fluid_cells, {}, {}, p, [&](const auto& loop) {
     loop.reactions(markers, groups, force_x.data(), force_y.data(), force_z.data());
-    return 0;
-  });
-}
-
-void extrapolate_with_reactions(const GridGeometry& grid, const ParticleSet& fluid,
-                                const CellRanges& fluid_cells, MarkerSet& markers,
-                                const std::vector<long>& groups, const FluidForceParameters& p,
-                                const TaitEquation& eos, MarkerAcceleration acceleration,
-                                std::vector<double>& force_x, std::vector<double>& force_y,
-                                std::vector<double>& force_z) {
-  if (!zero_forces(markers.size(), force_x, force_y, force_z)) return;
-  dispatch(grid, fluid, fluid_cells, {}, {}, p, [&](const auto& loop) {
-    loop.extrapolate_with_reactions(markers, groups, eos, acceleration, force_x.data(),
-                                    force_y.data(), force_z.data());
     return 0;
   });
 }

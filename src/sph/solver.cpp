@@ -359,26 +359,26 @@ void ParticleSolver::evaluate_forces(bool boulder_loads) {
   }
   sph::MarkerSet& bodies = boulder_markers_.markers();
   boulder_loads_current_ = false;
-  if (bodies.size() > 0 && boulder_loads) {
-    // The reactions over the extrapolation's neighbours: the boulders' loads (section 10.1).
-    std::vector<double> fx, fy, fz;
-    extrapolate_with_reactions(grid_, fluid_, fluid_cells_, bodies, boulder_markers_.grids().groups,
-                               force_parameters_, eos_, boulder_markers_.acceleration(), fx, fy,
-                               fz);
-    boulder_markers_.body_loads(fx, fy, fz, dem_->spheres().size(), boulder_force_,
-                                boulder_torque_);
-    boulder_loads_current_ = true;
-  } else if (bodies.size() > 0) {
+  if (bodies.size() > 0) {
     extrapolate_to_markers(grid_, fluid_, fluid_cells_, force_parameters_.fluid_bounds, bodies,
                            boulder_markers_.grids().groups, config_.numerics.kernel, h_,
                            support + drift_, eos_, config_.gravity,
                            boulder_markers_.acceleration());
   }
   const MarkerCells walls{&markers_, &marker_cells_, near_walls_.data()};
-  const BodyMarkers body_markers{&bodies, &boulder_markers_.grids()};
+  const BodyMarkers body_markers =
+      boulder_markers_.for_fluid_loop(dem_ ? dem_->spheres().size() : 0);
+  // The boulders' loads, when asked: the reactions of their markers' pairs (section 10.1).
+  BodyLoads loads;
+  const bool reduce_loads = bodies.size() > 0 && boulder_loads;
   const auto start = std::chrono::steady_clock::now();
-  const PairCount counted =
-      fluid_forces(grid_, fluid_, fluid_cells_, walls, body_markers, force_parameters_);
+  const PairCount counted = fluid_forces(grid_, fluid_, fluid_cells_, walls, body_markers,
+                                         force_parameters_, reduce_loads ? &loads : nullptr);
+  if (reduce_loads) {
+    boulder_force_ = std::move(loads.force);
+    boulder_torque_ = std::move(loads.torque);
+    boulder_loads_current_ = true;
+  }
   pairs_ = counted.pairs;
   fewest_neighbours_ = counted.fewest;
   if (!plates_.empty()) {

@@ -273,6 +273,50 @@ TEST(SphDemCoupling, BoulderAcrossAPeriodicFaceDisplacesTheFluidOnBothSides) {
   EXPECT_EQ(across, inside);
 }
 
+// The boulders' loads that the pair loop reduces (the evaluation whose loads move them) are the
+// reactions of their markers' pairs, as marker_reactions gathers them marker by marker and
+// body_loads sums them, to round-off: force and torque of two boulders, one across a periodic
+// face, in a sheared and compressed fluid. Both are the same for 1 and 2 threads, bit for bit.
+TEST(SphDemCoupling, TheLoopsBoulderLoadsAreTheirMarkersReactions) {
+  const double dx = 0.01, length = 20 * dx, radius = 4 * dx, speed = 0.1, sound_speed = 20 * speed;
+  const auto loads = [&](int threads, bool in_loop) {
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    auto [c, fluid] = periodic_box(dx, length, sound_speed);
+    for (std::size_t i = 0; i < fluid.size(); ++i) {
+      const double phase = 2 * std::numbers::pi * fluid.z[i] / length;
+      fluid.vx[i] = speed * (0.5 + std::sin(phase));
+      fluid.vy[i] = 0.3 * speed * std::cos(2 * std::numbers::pi * fluid.x[i] / length);
+      fluid.density[i] *= 1 + 1e-3 * std::cos(phase);
+    }
+    Boulders b;
+    b.spheres.add({0.5 * length, 0.5 * length, 0.3 * length}, radius, 2000);
+    b.spheres.add({0.0, 0.4 * length, 0.75 * length}, radius, 2000);
+    b.lattice_point = {0.5 * dx, 0.5 * dx, 0.5 * dx};
+    ParticleSolver s(c, std::move(fluid), MarkerSet{}, std::move(b));
+    s.evaluate_forces(in_loop);
+    std::vector<dem::Vec3> result = s.boulder_sph_force();  // from marker_reactions if not
+    const std::vector<dem::Vec3>& torque = s.boulder_sph_torque();
+    result.insert(result.end(), torque.begin(), torque.end());
+    omp_set_num_threads(saved);
+    return result;
+  };
+  const std::vector<dem::Vec3> loop = loads(2, true), markers = loads(2, false);
+  // p ~ 1e-3 rho_0 c_0^2 over the surface 4 pi R^2 bounds each load's terms.
+  const double force_scale =
+      4 * std::numbers::pi * radius * radius * 1e-3 * 1000 * sound_speed * sound_speed;
+  ASSERT_EQ(loop.size(), 4u);
+  for (std::size_t b = 0; b < 4; ++b) {
+    const double scale = b < 2 ? force_scale : force_scale * radius;
+    std::printf("boulder %zu %s (%.6e, %.6e, %.6e)\n", b % 2, b < 2 ? "force" : "torque",
+                loop[b][0], loop[b][1], loop[b][2]);
+    EXPECT_GT(dem::norm(loop[b]), 1e-4 * scale) << b;  // not a trivial zero
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(loop[b][a], markers[b][a], 1e-12 * scale) << b;
+  }
+  EXPECT_EQ(loads(1, true), loop);
+  EXPECT_EQ(loads(1, false), markers);
+}
+
 // A particle thrown at a fixed boulder at half the sound speed, with no fluid around it: the
 // markers turn it back outside the sphere (the penalty backstop of section 10.1.4, which acts
 // inside it, is there for what they miss), and the boulder takes the reaction of every force

@@ -8,6 +8,7 @@
 
 #include "debris/dem/bodies.hpp"
 #include "debris/sph/body_grids.hpp"
+#include "debris/sph/fluid_forces.hpp"
 #include "debris/sph/neighbour_grid.hpp"
 #include "debris/sph/particles.hpp"
 #include "debris/sph/walls.hpp"
@@ -48,12 +49,18 @@ class BoulderMarkers {
   sph::MarkerAcceleration acceleration() const {
     return {acceleration_x_.data(), acceleration_y_.data(), acceleration_z_.data()};
   }
+  // The placed markers for the fluid loop, with each one's body (of `bodies`) and world-frame
+  // arm x_k - X_c = Q r_k, for the bodies' loads.
+  sph::BodyMarkers for_fluid_loop(std::size_t bodies) const {
+    return {&placed_, &grids_, placed_body_.data(), arm_.data(), bodies};
+  }
   // Each body's centre at the last placement, wrapped into the grid along its periodic axes.
   const std::vector<dem::Vec3>& centres() const { return centres_; }
   // The largest marker speed |v_k| of the last placement.
   double max_speed() const { return max_speed_; }
   // F_B = sum_k f_k and T_B = sum_k (x_k - X_c) x f_k over each body's markers (section 10.1),
-  // from the per-marker forces of sph::marker_reactions (placed order), summed in that order.
+  // from the per-marker forces of sph::marker_reactions (placed order), summed in that order
+  // (the loads of a state whose fluid loop did not reduce them).
   void body_loads(const std::vector<double>& force_x, const std::vector<double>& force_y,
                   const std::vector<double>& force_z, std::size_t bodies,
                   std::vector<dem::Vec3>& force, std::vector<dem::Vec3>& torque) const;
@@ -68,7 +75,7 @@ class BoulderMarkers {
   // body_/offset_, the world-frame arm Q r_k, and the rigid acceleration.
   sph::MarkerSet placed_;
   sph::BodyGrids grids_;
-  std::vector<std::uint32_t> source_;
+  std::vector<std::uint32_t> source_, placed_body_;
   std::vector<dem::Vec3> arm_;
   std::vector<double> acceleration_x_, acceleration_y_, acceleration_z_;
   std::vector<dem::Vec3> centres_;

@@ -2,11 +2,12 @@
 // The fluid pair loop (physics/sph-dem.md sections 4, 5): for every fluid particle, one gather
 // over its fluid neighbours, the wall markers and the markers of moving bodies, giving its
 // acceleration and density rate. Writes only particle i (no scatter), so the result does not
-// depend on the thread count. The bodies' loads are the reactions, gathered per marker.
+// depend on the thread count. The bodies' loads are the reactions of their markers' pairs.
 #include <array>
 #include <cstdint>
 #include <vector>
 
+#include "debris/dem/vec3.hpp"
 #include "debris/sph/body_grids.hpp"
 #include "debris/sph/config.hpp"
 #include "debris/sph/equation_of_state.hpp"
@@ -48,7 +49,17 @@ struct MarkerCells {
 struct BodyMarkers {
   const MarkerSet* markers = nullptr;
   const BodyGrids* grids = nullptr;
+  // Per marker, for the bodies' loads: its body (of `bodies`) and its arm x_k - X_c.
+  const std::uint32_t* body = nullptr;
+  const dem::Vec3* arm = nullptr;
+  std::size_t bodies = 0;
   bool empty() const { return markers == nullptr || markers->size() == 0; }
+};
+
+// The SPH loads on each moving body (section 10.1): F_B = sum of f_k = -sum_i m_i a_ik over its
+// markers' pairs and T_B = sum of (x_k - X_c) x f_k.
+struct BodyLoads {
+  std::vector<dem::Vec3> force, torque;
 };
 
 // The interacting ordered pairs (r < 2h), fluid-fluid plus fluid-marker, of one evaluation,
@@ -59,8 +70,12 @@ struct PairCount {
 
 // Sets ax, ay, az and density_rate of every fluid particle from the current x, v, density,
 // pressure and sound_speed (and the markers' extrapolated state). Returns the pair counts.
+// With `loads`, also the bodies' loads: each body marker pair's reaction, -m_i times the very
+// a_ik that particle i gathers (so bitwise its negative), reduced in a fixed order (by chunk of
+// the loop's groups, each chunk in particle and pair order), the same for any thread count.
 PairCount fluid_forces(const GridGeometry& grid, ParticleSet& fluid, const CellRanges& fluid_cells,
-                       MarkerCells walls, BodyMarkers bodies, const FluidForceParameters& p);
+                       MarkerCells walls, BodyMarkers bodies, const FluidForceParameters& p,
+                       BodyLoads* loads = nullptr);
 
 // The pair loop takes the fluid cells in groups of this many along x; a group shares its
 // packed candidates.
@@ -69,17 +84,6 @@ inline constexpr long kGroupCells = 3;
 // shared by the span's groups: fewer searches of the bodies' grids, for a few more candidates
 // per particle.
 inline constexpr long kBodySpanCells = 3 * kGroupCells;
-
-// extrapolate_to_markers (walls.hpp) over the markers of moving bodies, searching within
-// p.fluid_reach, with gravity p.gravity and the markers' rigid accelerations, and over the same
-// neighbours their reactions, as marker_reactions gives them: one search for both, for the
-// evaluation whose loads move the bodies.
-void extrapolate_with_reactions(const GridGeometry& grid, const ParticleSet& fluid,
-                                const CellRanges& fluid_cells, MarkerSet& markers,
-                                const std::vector<long>& groups, const FluidForceParameters& p,
-                                const TaitEquation& eos, MarkerAcceleration acceleration,
-                                std::vector<double>& force_x, std::vector<double>& force_y,
-                                std::vector<double>& force_z);
 
 // Per grid cell: 1 where a group of fluid cells of the pair loop starting at that cell may have
 // one of the markers sorted into `marker_cells` within the support of its particles, 0

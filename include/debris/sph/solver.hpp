@@ -108,8 +108,8 @@ class ParticleSolver final : public runtime::Simulation {
   void set_velocity(const std::vector<double>& vx, const std::vector<double>& vy,
                     const std::vector<double>& vz);
   // Benchmark hook: one force evaluation of the current state (EOS, markers, pair loop); the
-  // boulders' loads with it (over the markers' extrapolation) when `boulder_loads`, else when
-  // asked for (update_boulder_loads).
+  // boulders' loads with it (reduced in the pair loop) when `boulder_loads`, else when asked
+  // for (update_boulder_loads).
   void evaluate_forces(bool boulder_loads = false);
 
  private:
