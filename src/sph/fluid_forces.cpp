@@ -1,6 +1,7 @@
-// The fluid pair loop (physics/sph-dem.md sections 4.1-4.4, 5): one gather per particle over
-// the fluid neighbours and then the wall markers. The options are template parameters, so the
-// inner loops carry no per-pair branch on them.
+// The fluid pair loop (physics/sph-dem.md sections 4.1-4.4, 5, 10.2): one gather per particle
+// over the fluid neighbours, the wall markers and the bodies' markers, whose pairs' reactions it
+// can sum into the bodies' loads. The options are template parameters, so the inner loops carry
+// no per-pair branch on them.
 #include "debris/sph/fluid_forces.hpp"
 
 #include <algorithm>
