@@ -16,7 +16,6 @@
 
 #include "debris/sph/fluid_terms.hpp"
 #include "debris/sph/kernels.hpp"
-#include "debris/sph/marker_extrapolation.hpp"
 #include "debris/sph/pair_buffer.hpp"
 
 namespace debris::sph {

@@ -1,7 +1,7 @@
 #pragma once
 // One marker's Adami et al. (2012) extrapolation from its packed fluid candidates
-// (physics/sph-dem.md sections 5, 10.2), for the pass over the walls' markers (walls.cpp) and
-// the pass over the bodies' that also takes their reactions (fluid_forces.cpp).
+// (physics/sph-dem.md sections 5, 10.2), for the passes over the walls' and the bodies'
+// markers (walls.cpp).
 #include <algorithm>
 #include <array>
 #include <cmath>

@@ -136,9 +136,9 @@ class ParticleSolver final : public runtime::Simulation {
   // Whether boulder b lies wholly outside the grid along a closed axis.
   bool boulder_escaped(std::size_t b) const;
   // The boulders' SPH loads at the last force evaluation, from the reactions on their markers
-  // (section 10.1), into boulder_force_ and boulder_torque_. The half step's evaluation takes
-  // them with the markers' extrapolation, for the DEM sub-steps; at other evaluations they are
-  // computed once when first needed (the output at the end of a step).
+  // (section 10.1), into boulder_force_ and boulder_torque_. The half step's evaluation sums
+  // them in the pair loop, for the DEM sub-steps; at other evaluations they are computed here
+  // once when first needed (the output at the end of a step).
   void update_boulder_loads() const;
   // Adds the backstop's loads of the last evaluation to boulder_force_ (central: no torque).
   void add_backstop_loads() const;
