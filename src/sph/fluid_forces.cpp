@@ -330,23 +330,17 @@ struct FluidLoop {
     const double* __restrict az = t.az.data();
     for (int n = 0; n < c.hits;) {
       const std::uint32_t b = bodies.body[cj[hit[n]]];
-      double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
+      dem::Vec3 force{}, torque{};
       for (; n < c.hits && bodies.body[cj[hit[n]]] == b; ++n) {
-        const double gx = -m_i * ax[n], gy = -m_i * ay[n], gz = -m_i * az[n];
-        const dem::Vec3& r = bodies.arm[cj[hit[n]]];
-        fx += gx;
-        fy += gy;
-        fz += gz;
-        // (x_k - X_c) x f_k (section 10.1)
-        tx += r[1] * gz - r[2] * gy;
-        ty += r[2] * gx - r[0] * gz;
-        tz += r[0] * gy - r[1] * gx;
+        const dem::Vec3 f_k{-m_i * ax[n], -m_i * ay[n], -m_i * az[n]};
+        force += f_k;
+        torque += dem::cross(bodies.arm[cj[hit[n]]], f_k);  // (x_k - X_c) x f_k (section 10.1)
       }
       std::size_t e = first;
       while (e < loads.size() && loads[e].body != b) ++e;
       if (e == loads.size()) loads.push_back({chunk, b, {}, {}});
-      loads[e].force += dem::Vec3{fx, fy, fz};
-      loads[e].torque += dem::Vec3{tx, ty, tz};
+      loads[e].force += force;
+      loads[e].torque += torque;
     }
   }
 
