@@ -209,7 +209,7 @@ std::optional<ContactGeometry> DemSystem::geometry(const Pair& pair) const {
 void DemSystem::build_pairs() {
   // Cells of at least the largest contact distance plus the skin, over the bounding box (the
   // period along periodic axes); spheres sorted by cell (counting sort); each sphere meets
-  // the later spheres of its 27 cells within r_i + r_j + skin. O(N).
+  // the later spheres of its 27 cells within r_i + r_j + skin, in parallel. O(N).
   const std::size_t n = spheres_.size();
   std::vector<Pair> pairs;
   if (n > 0) {
@@ -254,75 +254,94 @@ void DemSystem::build_pairs() {
     for (long c = 0; c < cells; ++c) start[c + 1] += start[c];
     std::vector<long> fill(start.begin(), start.end() - 1);
     for (std::size_t i = 0; i < n; ++i) order[fill[own[i]]++] = static_cast<long>(i);
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec3& x = spheres_.position[i];
-      // The distinct neighbour cells along each axis (wrapped where periodic).
-      std::array<std::array<long, 3>, 3> axis{};
-      std::array<int, 3> count{};
-      for (int a = 0; a < 3; ++a) {
-        const long c = cell_of(x, a);
-        for (long d = -1; d <= 1; ++d) {
-          long k = c + d;
-          if (config_.periodic[a]) {
-            k = (k % dims[a] + dims[a]) % dims[a];
-          } else if (k < 0 || k >= dims[a]) {
-            continue;
-          }
-          if (std::find(axis[a].begin(), axis[a].begin() + count[a], k) ==
-              axis[a].begin() + count[a]) {
-            axis[a][count[a]++] = k;
+    // In parallel over the spheres, each thread a contiguous range of them (what they find
+    // in order, each sphere's pairs sorted): the threads' lists, one after the other, are the
+    // pairs sorted by (i, j), the same for any thread count.
+    const auto by_second = [](const Pair& a, const Pair& b) { return a.j < b.j; };
+    std::vector<std::vector<Pair>> found(static_cast<std::size_t>(omp_get_max_threads()));
+#pragma omp parallel if (n > 1024)
+    {
+      const auto threads = static_cast<std::size_t>(omp_get_num_threads()),
+                 thread = static_cast<std::size_t>(omp_get_thread_num());
+      const std::size_t first = n * thread / threads, last = n * (thread + 1) / threads;
+      std::vector<Pair>& mine = found[thread];
+      for (std::size_t i = first; i < last; ++i) {
+        const std::size_t begin = mine.size();
+        const Vec3& x = spheres_.position[i];
+        // The distinct neighbour cells along each axis (wrapped where periodic).
+        std::array<std::array<long, 3>, 3> axis{};
+        std::array<int, 3> count{};
+        for (int a = 0; a < 3; ++a) {
+          const long c = cell_of(x, a);
+          for (long d = -1; d <= 1; ++d) {
+            long k = c + d;
+            if (config_.periodic[a]) {
+              k = (k % dims[a] + dims[a]) % dims[a];
+            } else if (k < 0 || k >= dims[a]) {
+              continue;
+            }
+            if (std::find(axis[a].begin(), axis[a].begin() + count[a], k) ==
+                axis[a].begin() + count[a]) {
+              axis[a][count[a]++] = k;
+            }
           }
         }
-      }
-      for (int zc = 0; zc < count[2]; ++zc) {
-        for (int yc = 0; yc < count[1]; ++yc) {
-          for (int xc = 0; xc < count[0]; ++xc) {
-            const long c = (axis[2][zc] * dims[1] + axis[1][yc]) * dims[0] + axis[0][xc];
-            for (long k = start[c]; k < start[c + 1]; ++k) {
-              const auto j = static_cast<std::size_t>(order[k]);
-              if (j <= i || (spheres_.fixed[i] && spheres_.fixed[j])) continue;
-              const double limit = spheres_.radius[i] + spheres_.radius[j] + skin_;
-              const Vec3 d = separation(x, spheres_.position[j]);
-              if (dot(d, d) < limit * limit) {
-                pairs.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
+        for (int zc = 0; zc < count[2]; ++zc) {
+          for (int yc = 0; yc < count[1]; ++yc) {
+            for (int xc = 0; xc < count[0]; ++xc) {
+              const long c = (axis[2][zc] * dims[1] + axis[1][yc]) * dims[0] + axis[0][xc];
+              for (long k = start[c]; k < start[c + 1]; ++k) {
+                const auto j = static_cast<std::size_t>(order[k]);
+                if (j <= i || (spheres_.fixed[i] && spheres_.fixed[j])) continue;
+                const double limit = spheres_.radius[i] + spheres_.radius[j] + skin_;
+                const Vec3 d = separation(x, spheres_.position[j]);
+                if (dot(d, d) < limit * limit) {
+                  mine.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j)});
+                }
               }
             }
           }
         }
-      }
-      if (spheres_.fixed[i]) continue;
-      // Walls within the sphere's radius, their halo and the skin.
-      const double r = spheres_.radius[i];
-      std::uint32_t wall = static_cast<std::uint32_t>(n);
-      for (const PlaneWall& w : walls_.planes) {
-        if (dot(x - w.point, w.normal) < r + skin_)
-          pairs.push_back({static_cast<std::uint32_t>(i), wall});
-        ++wall;
-      }
-      for (std::size_t k = 0; k < walls_.triangles.size(); ++k, ++wall) {
-        const TriangleWall& t = walls_.triangles[k];
-        const double reach = r + t.halo + skin_;
-        bool near = true;
-        for (int a = 0; a < 3; ++a)
-          near = near && x[a] + reach > triangle_box_[k][0][a] - t.halo &&
-                 x[a] - reach < triangle_box_[k][1][a] + t.halo;
-        if (!near) continue;
-        bool on_face = false;
-        const Vec3 d = x - closest_point_on_triangle(x, t.a, t.b, t.c, on_face);
-        if (dot(d, d) < reach * reach) pairs.push_back({static_cast<std::uint32_t>(i), wall});
-      }
-      for (const SegmentWall& w : walls_.segments) {
-        const Vec3 d = x - closest_point_on_segment(x, w.a, w.b);
-        const double reach = r + w.halo + skin_;
-        if (dot(d, d) < reach * reach) pairs.push_back({static_cast<std::uint32_t>(i), wall});
-        ++wall;
+        if (!spheres_.fixed[i]) {
+          // Walls within the sphere's radius, their halo and the skin.
+          const double r = spheres_.radius[i];
+          std::uint32_t wall = static_cast<std::uint32_t>(n);
+          for (const PlaneWall& w : walls_.planes) {
+            if (dot(x - w.point, w.normal) < r + skin_)
+              mine.push_back({static_cast<std::uint32_t>(i), wall});
+            ++wall;
+          }
+          for (std::size_t k = 0; k < walls_.triangles.size(); ++k, ++wall) {
+            const TriangleWall& t = walls_.triangles[k];
+            const double reach = r + t.halo + skin_;
+            bool near = true;
+            for (int a = 0; a < 3; ++a)
+              near = near && x[a] + reach > triangle_box_[k][0][a] - t.halo &&
+                     x[a] - reach < triangle_box_[k][1][a] + t.halo;
+            if (!near) continue;
+            bool on_face = false;
+            const Vec3 d = x - closest_point_on_triangle(x, t.a, t.b, t.c, on_face);
+            if (dot(d, d) < reach * reach) mine.push_back({static_cast<std::uint32_t>(i), wall});
+          }
+          for (const SegmentWall& w : walls_.segments) {
+            const Vec3 d = x - closest_point_on_segment(x, w.a, w.b);
+            const double reach = r + w.halo + skin_;
+            if (dot(d, d) < reach * reach) mine.push_back({static_cast<std::uint32_t>(i), wall});
+            ++wall;
+          }
+        }
+        // (i, j) order: the spheres' j, then the walls' (n and above).
+        std::sort(mine.begin() + static_cast<long>(begin), mine.end(), by_second);
       }
     }
+    std::size_t total = 0;
+    for (const std::vector<Pair>& f : found) total += f.size();
+    pairs.reserve(total);
+    for (const std::vector<Pair>& f : found) pairs.insert(pairs.end(), f.begin(), f.end());
   }
   const auto before = [](const Pair& a, const Pair& b) {
     return a.i != b.i ? a.i < b.i : a.j < b.j;
   };
-  std::sort(pairs.begin(), pairs.end(), before);
   // Carry the histories of the pairs that stay (both lists sorted: one merge pass).
   ContactHistories history;
   history.assign(pairs.size());
